@@ -1,0 +1,150 @@
+"""The AFIT F-15 polynomial aerodynamic model (Mach 0.6, 20,000 ft), from its printed data.
+
+Source: `data/f15-afit-aero.json`, a term-by-term transcription of the COEFF routine of
+Davison (1992, AFIT/GAE/ENY/92M-01, Appendix C), the model analysed by Baumann (1989) and
+Liebst (1998); curve fits by Barth (1987) of McDonnell F-15 simulator data. The file is copied
+unchanged from the project's shared data; see docs/validation.md for its provenance.
+
+The evaluation keeps the source's semantics exactly, oddities included: the β "sign"
+smoothers, the drag blend between two fits, the duplicated CMN1 term, the positive pitch-damping
+window of CMMQ near α 10.5°–14.3°, and the high-α asymmetric side-force and yawing-moment
+terms (CYRB above 35°, CNRB above 40° of α), which break the mirror symmetry of the data there.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from functools import lru_cache
+from importlib import resources
+
+import numpy as np
+
+from .aero import N_CONTROLS
+from .parameters import AircraftParameters
+from .polynomial import FitSet, PiecewiseFit, abs_real
+
+DATA_FILE = "f15-afit-aero.json"
+
+
+@lru_cache(maxsize=1)
+def load_f15_data() -> dict:
+    """The F-15 data file as a dict (cached; treat as read-only)."""
+    text = resources.files("wingrock.aircraft").joinpath("data", DATA_FILE).read_text()
+    return json.loads(text)
+
+
+def _smooth_sign(beta_deg, width_deg: float, a2: float, a3: float):
+    """Odd cubic step: -1 below -width, +1 above, -1 + a2 (b+w)^2 - a3 (b+w)^3 between.
+
+    Evaluated as sign(b) * step(|b|), which equals the source's formula and is exactly odd
+    in floating point, so mirror-image states give mirror-image coefficients bit for bit.
+    """
+    b = abs_real(beta_deg)
+    u = b + width_deg
+    inner = -1.0 + a2 * u * u - a3 * u * u * u
+    step = np.where(np.real(b) >= width_deg, 1.0, inner)
+    return np.where(np.real(beta_deg) < 0, -step, step)
+
+
+def _bump(v, lo: float, hi: float, star: float):
+    z = (2 * v - (lo + hi)) / (hi - lo)
+    zs = (2 * star - (lo + hi)) / (hi - lo)
+    return (5 * zs**2 - 4 * zs * z - 1) * (z * z - 1) ** 2 / (zs**2 - 1) ** 3
+
+
+@dataclass
+class F15AfitAero:
+    """AFIT F-15 aerodynamics. Implements `AeroModel` (see `aero.py` for units)."""
+
+    name: str = "F-15 (AFIT polynomial model, Mach 0.6, 20,000 ft)"
+    data: dict = field(default_factory=load_f15_data, repr=False)
+
+    def __post_init__(self) -> None:
+        self.fits = {n: PiecewiseFit.from_spec(n, s) for n, s in self.data["fits"].items()}
+        # the low-alpha drag fit is a polynomial in the lift coefficient: a second stage
+        self._alpha_fits = FitSet([f for n, f in self.fits.items() if n != "CFX1"])
+        self._drag_fit = FitSet([self.fits["CFX1"]])
+        c = self.data["constants"]
+        self.deg = float(c["DEGRAD"])
+        self.k = {k: float(v) for k, v in c.items()}
+        self.alpha_range_rad = (-4.0 / self.deg, 90.0 / self.deg)
+        self.beta_range_rad = (-20.0 / self.deg, 20.0 / self.deg)
+        self.control_range_rad = (-30.0 / self.deg, 30.0 / self.deg)
+        a1, a2 = 20.0 / self.deg, 30.0 / self.deg
+        ba = 2.0 / (-a1**3 + 3 * a1 * a2 * (a1 - a2) + a2**3)
+        self._blend = (a1, a2, ba, -1.5 * ba * (a1 + a2), 3 * ba * a1 * a2,
+                       0.5 * ba * a2**2 * (a2 - 3 * a1))
+
+    def coefficients(self, alpha, beta, p_hat, q_hat, r_hat, controls) -> np.ndarray:
+        alpha, beta, p_hat, q_hat, r_hat = np.broadcast_arrays(alpha, beta, p_hat, q_hat, r_hat)
+        controls = np.asarray(controls)
+        if controls.shape[-1] != N_CONTROLS:
+            raise ValueError(f"controls must have last axis {N_CONTROLS}, got {controls.shape}")
+        deg, k = self.deg, self.k
+        dstbr = controls[..., 0]
+        ail_deg, rud_deg, dt_deg = (controls[..., 1] * deg, controls[..., 2] * deg,
+                                    controls[..., 3] * deg)
+        beta_deg = beta * deg
+        v = {"rabet": abs_real(beta), "rbeta": beta, "dstbr": dstbr,
+             "rarud": abs_real(controls[..., 2]), "daila": abs_real(ail_deg)}
+        fit = self._alpha_fits.evaluate(alpha, alpha, v)
+
+        # Drag: low-alpha fit in the lift coefficient, high-alpha fit in alpha, cubic blend.
+        cfz = fit["CFZ1"]
+        cl_fit = cfz / 57.29578  # the source's divisor, not DEGRAD
+        cfx1 = self._drag_fit.evaluate(cl_fit, alpha, {})["CFX1"]
+        cfx2 = fit["CFX2"]
+        a1, a2, ba, bb, bc, bd = self._blend
+        f1 = ((ba * alpha + bb) * alpha + bc) * alpha + bd
+        ar = np.real(alpha)
+        cfx = np.where(ar < a1, cfx1, np.where(ar > a2, cfx2, cfx1 * f1 + cfx2 * (1 - f1)))
+
+        sa, ca = np.sin(alpha), np.cos(alpha)
+        cx = cfz * sa - cfx * ca
+        cz = -(cfz * ca + cfx * sa)
+        cm = fit["CMM1"] + fit["CMMQ"] * q_hat
+
+        epa02s = _smooth_sign(beta_deg, 1.0, 1.5, 0.5)
+        epa02l = _smooth_sign(beta_deg, 5.0, 0.06, 0.004)
+        cyrb, cnrb = self._asymmetry(alpha, beta)
+        cy = (fit["CFY1"] * epa02l + fit["CYDAD"] * ail_deg
+              + fit["CYDRD"] * rud_deg * k["DRFLX5"] * k["EPA43"]
+              + fit["CYDTD"] * k["DTFLX5"] * dt_deg
+              + fit["CFYP"] * p_hat + fit["CFYR"] * r_hat + cyrb)
+        cl = (fit["CML1"] * epa02s + fit["CLDAD"] * ail_deg
+              + fit["CLDRD"] * rud_deg * k["DRFLX1"] * k["EPA43"]
+              + fit["CLDTD"] * k["DTFLX1"] * dt_deg
+              + fit["CMLP"] * p_hat + fit["CMLR"] * r_hat + fit["DCLB"] * beta_deg)
+        cn = (fit["CMN1"] * epa02s + fit["CNDAD"] * ail_deg
+              + fit["CNDRD"] * rud_deg * k["DRFLX3"] * k["EPA43"]
+              + fit["CNDTD"] * k["DTFLX3"] * dt_deg
+              + fit["CMNP"] * p_hat + fit["CMNR"] * r_hat + k["DCNB"] * beta_deg + cnrb)
+        return np.stack(np.broadcast_arrays(cx, cy, cz, cl, cm, cn), axis=-1)
+
+    def _asymmetry(self, alpha, beta):
+        """High-α asymmetric terms CYRB (α > 35°) and CNRB (α > 40°), zero elsewhere."""
+        ar, br = np.real(alpha), np.real(beta)
+        a90 = 90.0 / self.deg
+        zero = np.zeros(np.shape(alpha))
+        on_y = (ar >= 0.6108652) & (br >= -0.0872665) & (br <= 0.1745329)
+        on_n = (ar >= 0.69813) & (br >= -0.174532) & (br <= 0.34906)
+        if not (np.any(on_y) or np.any(on_n)):
+            return zero, zero
+        cyrb = np.where(on_y, 0.164 * _bump(alpha, 0.6108652, a90, 0.95993)
+                        * _bump(beta, -0.0872665, 0.1745329, 0.087266), 0.0)
+        cnrb = np.where(on_n, 0.034 * _bump(alpha, 0.69813, a90, 1.0472)
+                        * _bump(beta, -0.174532, 0.34906, 0.087266), 0.0)
+        return cyrb, cnrb
+
+
+def f15_parameters(data: dict | None = None) -> AircraftParameters:
+    """Mass, inertia, geometry, thrust and density of the AFIT F-15 model."""
+    d = data or load_f15_data()
+    a, env = d["aircraft"], d["environment"]
+    return AircraftParameters(
+        weight_lbf=a["weight_lbf"], g_ft_s2=a["g_ft_s2"], S_ft2=a["S_ft2"], b_ft=a["b_ft"],
+        cbar_ft=a["cbar_ft"], Ix=a["Ix_slug_ft2"], Iy=a["Iy_slug_ft2"], Iz=a["Iz_slug_ft2"],
+        Ixz=a["Ixz_slug_ft2"], thrust_lbf=a["THRUST_lbf"], thrust_arm_ft=a["THRUST_ARM_FT"],
+        rho_slug_ft3=env["rho_slug_ft3"],
+    )

@@ -1,0 +1,211 @@
+"""Straight, wings-level trim (β = p = q = r = φ = 0) of the 8-state model.
+
+Two problems, each three equations α̇ = V̇ = q̇ = 0 in three unknowns:
+  * given α: solve stabilator, V, θ   (`trim_at_alpha`);
+  * given stabilator: solve α, V, θ   (`trim_at_stabilator`).
+For wings-level flight α̇ = V̇ = 0 is equivalent to zero body-axis specific force:
+q̄S·CX = mg sinθ and q̄S·CZ = −mg cosθ (thrust inside CX), which gives θ and V in closed form for
+a given α and stabilator; the remaining equation Cm = 0 (thrust moment included, depends on V)
+is solved by a scalar root finder. A final Newton polish on the full equations of motion
+makes the residual round-off small. Angles in rad, V in ft/s.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from .eom import EquationsOfMotion
+from .linearise import complex_step_jacobian
+from .states import ALPHA, N_STATES, THETA, V
+
+
+class TrimError(ValueError):
+    """No wings-level trim exists for the request, or the solver failed; says why."""
+
+
+@dataclass(frozen=True)
+class TrimPoint:
+    """A straight, wings-level equilibrium. State x (8,), controls u (4,), internal units."""
+
+    x: np.ndarray
+    u: np.ndarray
+    residual: float  # max |ẋ| at the solution (mixed units: rad/s, ft/s^2, rad/s^2)
+
+    @property
+    def alpha(self) -> float:
+        return float(self.x[ALPHA])
+
+    @property
+    def V(self) -> float:
+        return float(self.x[V])
+
+    @property
+    def theta(self) -> float:
+        return float(self.x[THETA])
+
+    @property
+    def stabilator(self) -> float:
+        return float(self.u[0])
+
+    def as_dict_deg(self) -> dict:
+        return {"alpha_deg": math.degrees(self.alpha), "theta_deg": math.degrees(self.theta),
+                "V_ft_s": self.V, "stabilator_deg": math.degrees(self.stabilator),
+                "residual": self.residual}
+
+
+def _check_finite(name: str, value: float) -> float:
+    value = float(value)
+    if not math.isfinite(value):
+        raise TrimError(f"{name}={value!r} is not a finite number")
+    return value
+
+
+def _force_balance(eom: EquationsOfMotion, alpha, stab):
+    """θ and V (arrays) giving zero specific force at arrays of (α, stabilator).
+
+    Thrust (inside CX) depends on V, so this is a fixed-point iteration in V; NaN where the
+    aircraft makes no lift (CZ >= 0), since no wings-level trim exists there.
+    """
+    par = eom.par
+    alpha, stab = np.broadcast_arrays(np.asarray(alpha, float), np.asarray(stab, float))
+    x = np.zeros(alpha.shape + (N_STATES,))
+    x[..., ALPHA] = alpha
+    u = np.zeros(alpha.shape + (4,))
+    u[..., 0] = stab
+    Vt = np.full(alpha.shape, 300.0)
+    for _ in range(100):
+        x[..., V_IDX] = Vt
+        c = eom.coefficients(x, u)
+        cx, cz = c[..., 0], c[..., 2]
+        lift = cz < 0
+        theta = np.where(lift, np.arctan2(cx, -cz), np.nan)
+        qbar = par.weight_lbf / (par.S_ft2 * np.hypot(cx, cz))
+        V_new = np.where(lift, np.sqrt(2.0 * qbar / par.rho_slug_ft3), np.nan)
+        done = np.all(~lift | (np.abs(V_new - Vt) < 1e-12 * V_new))
+        Vt = np.where(lift, V_new, 300.0)
+        if done:
+            break
+    x[..., V_IDX], x[..., THETA] = Vt, theta
+    cm = np.where(lift, eom.coefficients(x, u)[..., 4], np.nan)
+    return cm, theta, np.where(lift, Vt, np.nan)
+
+
+def _sign_changes(values: np.ndarray) -> list[int]:
+    """Indices i where values[i] and values[i+1] are finite and of opposite sign (or zero)."""
+    v = values
+    ok = np.isfinite(v[:-1]) & np.isfinite(v[1:])
+    change = ok & ((v[:-1] * v[1:] < 0) | (v[1:] == 0))
+    return list(np.flatnonzero(change))
+
+
+def _start_state(alpha, theta, Vt):
+    x = np.zeros(N_STATES)
+    x[ALPHA], x[V_IDX], x[THETA] = alpha, Vt, theta
+    return x
+
+
+V_IDX = V
+
+
+def _check_alpha(eom, alpha):
+    lo, hi = eom.aircraft.aero.alpha_range_rad
+    if not lo <= alpha <= hi:
+        raise TrimError(f"alpha={math.degrees(alpha):.4g} deg is outside the aerodynamic data "
+                        f"({math.degrees(lo):.4g} to {math.degrees(hi):.4g} deg)")
+
+
+def _polish(eom: EquationsOfMotion, x: np.ndarray, u: np.ndarray, free_control: bool):
+    """Newton on α̇ = V̇ = q̇ = 0 in (α or stabilator, V, θ) using exact derivatives."""
+    x, u = x.copy(), u.copy()
+    for _ in range(30):
+        f = eom(x, u)
+        res = f[[ALPHA, V_IDX, 4]]
+        A, B = complex_step_jacobian(eom, x, u)
+        cols = [B[[ALPHA, V_IDX, 4], 0] if free_control else A[[ALPHA, V_IDX, 4], ALPHA],
+                A[[ALPHA, V_IDX, 4], V_IDX], A[[ALPHA, V_IDX, 4], THETA]]
+        J = np.column_stack(cols)
+        try:
+            d = np.linalg.solve(J, -res)
+        except np.linalg.LinAlgError as exc:
+            raise TrimError(f"singular trim Jacobian at {x}, {u}") from exc
+        if free_control:
+            u[0] += d[0]
+        else:
+            x[ALPHA] += d[0]
+        x[V_IDX] += d[1]
+        x[THETA] += d[2]
+        if np.max(np.abs(d)) < 1e-13:
+            break
+    residual = float(np.max(np.abs(eom(x, u))))
+    return x, u, residual
+
+
+def trim_at_alpha(eom: EquationsOfMotion, alpha: float,
+                  stabilator_bracket: tuple[float, float] | None = None) -> TrimPoint:
+    """Wings-level trim at angle of attack `alpha` (rad): solves stabilator (rad), V, θ.
+
+    Raises TrimError if α is outside the data, or no stabilator within the control range
+    (default: the aerodynamic model's `control_range_rad`) gives Cm = 0.
+    """
+    alpha = _check_finite("alpha", alpha)
+    _check_alpha(eom, alpha)
+    lo, hi = stabilator_bracket or eom.aircraft.aero.control_range_rad
+    grid = np.linspace(lo, hi, 61)
+    cm, theta, Vt = _force_balance(eom, alpha, grid)
+    roots = _sign_changes(cm)
+    if not roots:
+        raise TrimError(
+            f"no stabilator in [{math.degrees(lo):.1f}, {math.degrees(hi):.1f}] deg trims "
+            f"alpha={math.degrees(alpha):.4g} deg (pitching moment Cm does not change sign: "
+            f"{np.nanmin(cm):.4f} to {np.nanmax(cm):.4f})")
+    i = roots[0]
+    w = cm[i] / (cm[i] - cm[i + 1]) if cm[i] != cm[i + 1] else 0.0
+    stab = grid[i] + w * (grid[i + 1] - grid[i])
+    x = _start_state(alpha, theta[i] + w * (theta[i + 1] - theta[i]),
+                     Vt[i] + w * (Vt[i + 1] - Vt[i]))
+    x, u, res = _polish(eom, x, np.array([stab, 0.0, 0.0, 0.0]), free_control=True)
+    return _checked(eom, TrimPoint(x=x, u=u, residual=res))
+
+
+def trim_at_stabilator(eom: EquationsOfMotion, stabilator: float,
+                       alpha_range: tuple[float, float] | None = None,
+                       all_solutions: bool = False) -> TrimPoint | list[TrimPoint]:
+    """Wings-level trim at a fixed stabilator (rad): solves α (rad), V (ft/s), θ (rad).
+
+    Scans α over `alpha_range` (default: the aerodynamic data's range) for Cm = 0, then refines.
+    Returns the lowest-α trim, or every trim found when `all_solutions` is true.
+    Raises TrimError if the stabilator is outside the control range or trims nowhere.
+    """
+    stabilator = _check_finite("stabilator", stabilator)
+    clo, chi = eom.aircraft.aero.control_range_rad
+    if not clo <= stabilator <= chi:
+        raise TrimError(f"stabilator={math.degrees(stabilator):.4g} deg is outside the control "
+                        f"range ({math.degrees(clo):.4g} to {math.degrees(chi):.4g} deg)")
+    lo, hi = alpha_range or eom.aircraft.aero.alpha_range_rad
+    alphas = np.linspace(lo, hi, 377)
+    cm, theta, Vt = _force_balance(eom, alphas, stabilator)
+    solutions = []
+    for i in _sign_changes(cm):
+        w = cm[i] / (cm[i] - cm[i + 1]) if cm[i] != cm[i + 1] else 0.0
+        x = _start_state(alphas[i] + w * (alphas[i + 1] - alphas[i]),
+                         theta[i] + w * (theta[i + 1] - theta[i]), Vt[i] + w * (Vt[i + 1] - Vt[i]))
+        x, u, res = _polish(eom, x, np.array([stabilator, 0.0, 0.0, 0.0]), free_control=False)
+        solutions.append(_checked(eom, TrimPoint(x=x, u=u, residual=res)))
+        if not all_solutions:
+            break
+    if not solutions:
+        raise TrimError(
+            f"stabilator={math.degrees(stabilator):.4g} deg trims at no alpha between "
+            f"{math.degrees(lo):.3g} and {math.degrees(hi):.3g} deg (Cm from "
+            f"{np.nanmin(cm):.4f} to {np.nanmax(cm):.4f} never crosses zero)")
+    return solutions if all_solutions else solutions[0]
+
+
+def _checked(eom: EquationsOfMotion, tp: TrimPoint) -> TrimPoint:
+    """Refuse a Newton result that did not converge or left the data."""
+    if not np.all(np.isfinite(tp.x)) or tp.residual > 1e-8:
+        raise TrimError(f"trim Newton iteration did not converge (residual {tp.residual:.3g})")
+    _check_alpha(eom, tp.alpha)
+    return tp
