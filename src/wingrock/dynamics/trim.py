@@ -204,8 +204,18 @@ def trim_at_stabilator(eom: EquationsOfMotion, stabilator: float,
 
 
 def _checked(eom: EquationsOfMotion, tp: TrimPoint) -> TrimPoint:
-    """Refuse a Newton result that did not converge or left the data."""
-    if not np.all(np.isfinite(tp.x)) or tp.residual > 1e-8:
-        raise TrimError(f"trim Newton iteration did not converge (residual {tp.residual:.3g})")
+    """Refuse a Newton result that did not converge, left the data, or is no equilibrium."""
+    if not np.all(np.isfinite(tp.x)) or not np.isfinite(tp.residual):
+        raise TrimError(f"trim Newton iteration diverged (state {tp.x})")
     _check_alpha(eom, tp.alpha)
+    f = eom(tp.x, tp.u)
+    longitudinal = float(np.max(np.abs(f[[ALPHA, V_IDX, 4, THETA]])))
+    if longitudinal > 1e-9:
+        raise TrimError(f"trim Newton iteration did not converge (residual {longitudinal:.3g})")
+    lateral = float(np.max(np.abs(f[[1, 3, 5, 6]])))
+    if lateral > 1e-9:
+        raise TrimError(
+            f"wings-level flight is no equilibrium at alpha={math.degrees(tp.alpha):.4g} deg: "
+            f"the aerodynamic model gives lateral force/moment at zero sideslip (residual "
+            f"{lateral:.3g}; the F-15 data's asymmetric terms act above 35 deg alpha)")
     return tp

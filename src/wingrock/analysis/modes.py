@@ -1,0 +1,156 @@
+"""Flight modes of a linear model: eigenvalues, eigenvectors, names and handling figures.
+
+Names come from what a mode is, not from sorting eigenvalues:
+  * longitudinal or lateral, by where the eigenvector's weight lies (ΔV scaled by V0);
+  * longitudinal, oscillatory or not: short period if the angle of attack moves as much as the
+    pitch attitude or speed (|α| > 0.3·max(|θ|, |ΔV/V0|)), else phugoid; a real root gets
+    "(real)" appended (e.g. the short period split into a pitch divergence);
+  * lateral with sideslip content (|β| > 0.03·|φ| if oscillatory, > 0.1·|φ| if real): Dutch roll,
+    "(real)" when it has split into real roots (the F-15 above α ≈ 30°);
+  * lateral oscillatory without sideslip: the coupled roll–spiral oscillation (seen under
+    roll-rate feedback);
+  * lateral real without sideslip: roll and spiral have the same content (bank angle and roll
+    rate with p = λφ), so between such roots the faster is the roll subsidence and the slower
+    the spiral; a third such root is "lateral (real)", a lone one is "roll" if faster than
+    1/3 s⁻¹ else "spiral".
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..dynamics.states import ALPHA, BETA, LATERAL, N_STATES, PHI, STATE_NAMES, THETA, V
+
+SHORT_PERIOD = "short period"
+PHUGOID = "phugoid"
+DUTCH_ROLL = "Dutch roll"
+ROLL = "roll"
+SPIRAL = "spiral"
+ROLL_SPIRAL = "roll-spiral oscillation"
+MODE_ORDER = (SHORT_PERIOD, PHUGOID, DUTCH_ROLL, ROLL, SPIRAL, ROLL_SPIRAL)
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One mode (a complex pair counted once, with Im λ > 0).
+
+    eigenvalue (1/s); eigenvector (8,) in internal units with ΔV divided by V0, scaled so the
+    largest component is 1 (real, positive); magnitudes are what the paper's Figure 5 plots.
+    """
+
+    name: str
+    eigenvalue: complex
+    eigenvector: np.ndarray
+
+    @property
+    def oscillatory(self) -> bool:
+        return abs(self.eigenvalue.imag) > 0
+
+    @property
+    def natural_frequency(self) -> float:
+        """ω_n = |λ| (rad/s)."""
+        return abs(self.eigenvalue)
+
+    @property
+    def damping_ratio(self) -> float:
+        """ζ = −Re λ / |λ| (negative when unstable); ±1 for real roots."""
+        wn = abs(self.eigenvalue)
+        return -self.eigenvalue.real / wn if wn > 0 else 1.0
+
+    @property
+    def period(self) -> float:
+        """2π / Im λ (s); inf for a real root."""
+        return 2 * math.pi / abs(self.eigenvalue.imag) if self.oscillatory else math.inf
+
+    @property
+    def time_to_half_or_double(self) -> float:
+        """ln 2 / |Re λ| (s): time to half amplitude if stable, to double if unstable."""
+        s = abs(self.eigenvalue.real)
+        return math.log(2) / s if s > 0 else math.inf
+
+    @property
+    def stable(self) -> bool:
+        return self.eigenvalue.real < 0
+
+    @property
+    def magnitudes(self) -> np.ndarray:
+        return np.abs(self.eigenvector)
+
+    def as_dict(self) -> dict:
+        return {
+            "mode": self.name, "real": self.eigenvalue.real, "imag": self.eigenvalue.imag,
+            "damping_ratio": self.damping_ratio, "natural_frequency_rad_s": self.natural_frequency,
+            "period_s": self.period, "time_to_half_or_double_s": self.time_to_half_or_double,
+            "stable": self.stable,
+            "eigenvector_magnitude": dict(zip(STATE_NAMES, self.magnitudes.round(6).tolist())),
+        }
+
+
+def _normalise(vec: np.ndarray, V0: float) -> np.ndarray:
+    v = np.array(vec, dtype=complex)
+    v[V] /= V0
+    k = int(np.argmax(np.abs(v)))
+    return v * (abs(v[k]) / v[k]) / abs(v[k])
+
+
+def modes(A: np.ndarray, V0: float, imag_tol: float = 1e-9) -> list[Mode]:
+    """Named modes of the 8×8 state matrix A (internal units) of a trim at airspeed V0 (ft/s)."""
+    A = np.asarray(A, dtype=float)
+    if A.shape != (N_STATES, N_STATES):
+        raise ValueError(f"modes needs an {N_STATES}x{N_STATES} state matrix, got {A.shape}")
+    if not np.all(np.isfinite(A)):
+        raise ValueError("modes: the state matrix has non-finite entries")
+    w, vecs = np.linalg.eig(A)
+    candidates = []
+    for k in range(len(w)):
+        lam = complex(w[k])
+        if lam.imag < -imag_tol:
+            continue  # the conjugate carries the same mode
+        if abs(lam.imag) <= imag_tol:
+            lam = complex(lam.real, 0.0)
+        candidates.append((lam, _normalise(vecs[:, k], V0)))
+    named: list[Mode] = []
+    lateral_real = []
+    for lam, vec in candidates:
+        mag = np.abs(vec)
+        lateral_share = np.sum(mag[list(LATERAL)] ** 2) / np.sum(mag**2)
+        osc = lam.imag != 0
+        if lateral_share < 0.5:
+            sp = mag[ALPHA] > 0.3 * max(mag[THETA], mag[V])
+            name = SHORT_PERIOD if sp else PHUGOID
+            named.append(Mode(name if osc else name + " (real)", lam, vec))
+            continue
+        sideslip = mag[BETA] / max(mag[PHI], 1e-300)
+        if osc:
+            named.append(Mode(DUTCH_ROLL if sideslip > 0.03 else ROLL_SPIRAL, lam, vec))
+        elif sideslip > 0.1:
+            named.append(Mode(DUTCH_ROLL + " (real)", lam, vec))
+        else:
+            lateral_real.append((lam, vec))
+    lateral_real.sort(key=lambda lv: -abs(lv[0]))
+    for i, (lam, vec) in enumerate(lateral_real):
+        if len(lateral_real) == 1:
+            # its partner has left (e.g. coupled with the Dutch roll): a roll subsidence is
+            # faster than about 3 s, a spiral slower
+            name = ROLL if abs(lam) > 1.0 / 3.0 else SPIRAL
+        else:
+            name = ROLL if i == 0 else SPIRAL if i == len(lateral_real) - 1 else "lateral (real)"
+        named.append(Mode(name, lam, vec))
+    order = {n: i for i, n in enumerate(MODE_ORDER)}
+    named.sort(key=lambda m: (order.get(m.name.replace(" (real)", ""), 99), -m.eigenvalue.real))
+    return named
+
+
+def mode_named(mode_list: list[Mode], name: str) -> Mode:
+    """The first mode with this name (case-insensitive; '(real)' variants match their base)."""
+    key = name.lower()
+    for m in mode_list:
+        if m.name.lower() == key:
+            return m
+    for m in mode_list:
+        if m.name.lower().startswith(key):
+            return m
+    raise KeyError(f"no mode named {name!r}; modes here: {[m.name for m in mode_list]}")
