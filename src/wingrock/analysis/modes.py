@@ -10,9 +10,9 @@ Names come from what a mode is, not from sorting eigenvalues:
   * lateral oscillatory without sideslip: the coupled roll–spiral oscillation (seen under
     roll-rate feedback);
   * lateral real without sideslip: roll and spiral have the same content (bank angle and roll
-    rate with p = λφ), so between such roots the faster is the roll subsidence and the slower
-    the spiral; a third such root is "lateral (real)", a lone one is "roll" if faster than
-    1/3 s⁻¹ else "spiral".
+    rate with p = λφ), so between such roots the more damped is the roll subsidence and the
+    other the spiral; a third such root is "lateral (real)", a lone one is "roll" if faster
+    than 1/3 s⁻¹ else "spiral".
 """
 
 from __future__ import annotations
@@ -130,7 +130,7 @@ def modes(A: np.ndarray, V0: float, imag_tol: float = 1e-9) -> list[Mode]:
             named.append(Mode(DUTCH_ROLL + " (real)", lam, vec))
         else:
             lateral_real.append((lam, vec))
-    lateral_real.sort(key=lambda lv: -abs(lv[0]))
+    lateral_real.sort(key=lambda lv: lv[0].real)
     for i, (lam, vec) in enumerate(lateral_real):
         if len(lateral_real) == 1:
             # its partner has left (e.g. coupled with the Dutch roll): a roll subsidence is

@@ -1,0 +1,76 @@
+"""Argument types and shared options for the command line (degrees at this edge)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+
+def finite_float(text: str) -> float:
+    """A finite number; NaN and inf are refused with the value named."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+    return value
+
+
+def float_list(text: str) -> list[float]:
+    """Comma-separated finite numbers, or START:STOP:STEP."""
+    if ":" in text:
+        parts = [finite_float(t) for t in text.split(":")]
+        if len(parts) != 3 or parts[2] == 0:
+            raise argparse.ArgumentTypeError(f"{text!r}: expected START:STOP:STEP with STEP != 0")
+        start, stop, step = parts
+        n = int(math.floor((stop - start) / step + 1e-9)) + 1
+        if n < 1 or n > 100000:
+            raise argparse.ArgumentTypeError(f"{text!r}: gives {n} values (allowed 1 to 100000)")
+        return [start + i * step for i in range(n)]
+    return [finite_float(t) for t in text.split(",") if t.strip()]
+
+
+def add_output_options(parser: argparse.ArgumentParser, figures: bool = False) -> None:
+    parser.add_argument("--json", metavar="FILE", type=Path,
+                        help="write the results as JSON ('-' for standard output)")
+    parser.add_argument("--csv", metavar="FILE", type=Path, help="write the results as CSV")
+    if figures:
+        parser.add_argument("--png", metavar="FILE", type=Path, help="write the figure as PNG")
+
+
+def write_json(path: Path | None, payload) -> None:
+    if path is None:
+        return
+    text = json.dumps(payload, indent=1, default=_default)
+    if str(path) == "-":
+        print(text)
+    else:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+
+
+def write_csv(path: Path | None, header: list[str], rows: list[list]) -> None:
+    if path is None:
+        return
+    import csv
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        w.writerows(rows)
+
+
+def _default(obj):
+    import numpy as np
+
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, (np.floating, np.integer, np.bool_)):
+        return obj.item()
+    if isinstance(obj, complex):
+        return {"real": obj.real, "imag": obj.imag}
+    raise TypeError(f"cannot write {type(obj).__name__} as JSON")

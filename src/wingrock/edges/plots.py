@@ -1,0 +1,91 @@
+"""Figures (matplotlib, Agg backend): root locus, eigenvector magnitudes, bifurcation diagram.
+
+Each function takes result data and a path, and returns the path; nothing is computed here.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+MODE_COLOURS = {
+    "short period": "tab:blue", "phugoid": "tab:green", "Dutch roll": "tab:red",
+    "roll": "tab:purple", "spiral": "tab:orange", "roll-spiral oscillation": "tab:brown",
+    "lateral (real)": "tab:gray",
+}
+STATE_LABELS = ("α", "β", "V/V₀", "p", "q", "r", "φ", "θ")
+
+
+def _colour(name: str) -> str:
+    return MODE_COLOURS.get(name.replace(" (real)", ""), "black")
+
+
+def plot_root_locus(locus, path: Path, title: str = "Root locus, trimmed wings-level flight",
+                    zoom: tuple[float, float, float, float] | None = None) -> Path:
+    """Eigenvalues along the branch, coloured by mode; crossings marked; α labelled."""
+    fig, axes = plt.subplots(1, 2, figsize=(13, 5.8), gridspec_kw={"width_ratios": [1.25, 1]})
+    for ax, limits in zip(axes, (None, zoom or (-1.0, 0.8, -0.1, 3.0))):
+        seen = set()
+        for pt in locus.points:
+            for m in pt.modes:
+                for lam in {m.eigenvalue, m.eigenvalue.conjugate()}:
+                    label = m.name if m.name not in seen else None
+                    seen.add(m.name)
+                    ax.plot(lam.real, lam.imag, ".", color=_colour(m.name), ms=4, label=label,
+                            alpha=0.5 if pt.extrapolated else 1.0)
+        for pt in (locus.points[0], locus.points[-1]):
+            ax.annotate(f"α={math.degrees(pt.alpha):.0f}°",
+                        (pt.modes[0].eigenvalue.real, pt.modes[0].eigenvalue.imag),
+                        fontsize=8, xytext=(4, 4), textcoords="offset points")
+        for k, c in enumerate(locus.crossings):
+            ax.plot(0.0, c.frequency, "k*", ms=11)
+            # alternate sides so labels of nearby crossings do not overlap
+            dx = 8 if k % 2 == 0 else -8
+            ax.annotate(f"{c.mode} {c.direction[:5]}.\nα={math.degrees(c.alpha):.2f}°",
+                        (0.0, c.frequency), fontsize=8, xytext=(dx, 4 if k % 2 else -18),
+                        textcoords="offset points", ha="left" if dx > 0 else "right")
+        ax.axvline(0.0, color="k", lw=0.8)
+        ax.axhline(0.0, color="k", lw=0.5)
+        ax.set_xlabel("real part (1/s)")
+        ax.set_ylabel("imaginary part (rad/s)")
+        ax.grid(alpha=0.3)
+        if limits:
+            ax.set_xlim(limits[0], limits[1])
+            ax.set_ylim(limits[2], limits[3])
+            ax.set_title("near the imaginary axis")
+        else:
+            ax.set_title(title)
+            ax.legend(fontsize=8, loc="upper left")
+    lo = math.degrees(locus.points[0].alpha)
+    hi = math.degrees(locus.points[-1].alpha)
+    fig.suptitle(f"α from {lo:.1f}° to {hi:.1f}°; ★ = stability crossing "
+                 "(faded: stabilator beyond the data's ±30°)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return Path(path)
+
+
+def plot_eigenvector(mode, path: Path, alpha_deg: float) -> Path:
+    """Bar chart of eigenvector component magnitudes (largest = 1), as the paper's Figure 5."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    mags = mode.magnitudes
+    ax.bar(STATE_LABELS, mags, color=_colour(mode.name))
+    for i, v in enumerate(mags):
+        ax.text(i, v + 0.01, f"{v:.3f}", ha="center", fontsize=8)
+    lam = mode.eigenvalue
+    ax.set_title(f"{mode.name} eigenvector at α = {alpha_deg:.2f}°, "
+                 f"λ = {lam.real:.4f} {'+' if lam.imag >= 0 else '−'} {abs(lam.imag):.4f}i")
+    ax.set_ylabel("relative magnitude (angles rad, rates rad/s, V/V₀)")
+    ax.set_ylim(0, 1.12)
+    ax.grid(axis="y", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return Path(path)

@@ -1,0 +1,56 @@
+"""The command line: outputs, exit codes and one-line errors."""
+
+import json
+
+import pytest
+
+from wingrock.edges.cli import main
+
+
+def test_trim_json(capsys, tmp_path):
+    out = tmp_path / "t.json"
+    assert main(["trim", "--stabilator", "-9.923545", "--json", str(out)]) == 0
+    rows = json.loads(out.read_text())["trims"]
+    assert round(rows[0]["alpha_deg"], 5) == 13.43360
+
+
+def test_negative_lists_parse(capsys):
+    assert main(["trim", "--stabilator", "-9.923545,-17.30722"]) == 0
+    assert "19.18532" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv, code, text", [
+    (["trim", "--alpha", "nan"], 2, "not a finite number"),
+    (["trim", "--alpha", "95"], 1, "outside the aerodynamic data"),
+    (["modes", "--alpha", "abc"], 2, "not a number"),
+    (["eigvec", "--mode", "wobble"], 2, "no mode named 'wobble'"),
+    (["rootlocus", "--from", "20", "--to", "10"], 2, "need --from < --to"),
+])
+def test_errors_are_one_line_with_exit_code(capsys, argv, code, text):
+    try:
+        rc = main(argv)
+    except SystemExit as exc:  # argparse rejects bad values itself, with exit code 2
+        rc = exc.code
+    assert rc == code
+    err = capsys.readouterr().err
+    assert text in err
+    assert "Traceback" not in err
+
+
+def test_modes_csv_and_eigvec_png(tmp_path):
+    csv_path = tmp_path / "m.csv"
+    assert main(["modes", "--alpha", "10,21.5", "--csv", str(csv_path)]) == 0
+    lines = csv_path.read_text().splitlines()
+    assert lines[0].startswith("alpha_deg,") and len(lines) == 11
+    png = tmp_path / "e.png"
+    assert main(["eigvec", "--alpha", "21.5", "--png", str(png)]) == 0
+    assert png.stat().st_size > 10000
+
+
+def test_rootlocus_outputs(tmp_path):
+    assert main(["rootlocus", "--from", "18", "--to", "23", "--step", "1",
+                 "--out", str(tmp_path)]) == 0
+    data = json.loads((tmp_path / "rootlocus.json").read_text())
+    dr = [c for c in data["crossings"] if c["mode"] == "Dutch roll"]
+    assert len(dr) == 1 and abs(dr[0]["alpha_deg"] - 20.821) < 0.001
+    assert (tmp_path / "rootlocus.png").exists()
