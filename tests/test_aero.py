@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from conftest import random_controls, random_states
-from wingrock.aircraft.f15 import F15AfitAero, load_f15_data
+from wingrock.aircraft.afit_f15 import F15AfitAero, load_f15_data
 from wingrock.aircraft.polynomial import PiecewiseFit
 
 

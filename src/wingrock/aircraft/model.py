@@ -23,7 +23,7 @@ class Aircraft:
 
 def f15() -> Aircraft:
     """The built-in AFIT F-15 model of Liebst (1998)."""
-    from .f15 import F15AfitAero, f15_parameters
+    from .afit_f15 import F15AfitAero, f15_parameters
 
     aero = F15AfitAero()
     return Aircraft(name="F-15", parameters=f15_parameters(aero.data), aero=aero)

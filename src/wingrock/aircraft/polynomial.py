@@ -105,7 +105,13 @@ class PiecewiseFit:
 
 
 class FitSet:
-    """Many fits sharing one principal variable, evaluated together."""
+    """Many fits sharing one principal variable, evaluated together in a few array operations.
+
+    At construction every segment's groups become rows of one coefficient matrix acting on a
+    stacked table of powers of (principal - shift) for all shifts; monomials of the other
+    variables, segment sums and the choice of segment by alpha are matrix operations too. So
+    one evaluation costs about twenty numpy calls whatever the number of fits or points.
+    """
 
     def __init__(self, fits: list[PiecewiseFit]):
         principals = {f.principal for f in fits}
@@ -113,68 +119,91 @@ class FitSet:
             raise ValueError(f"a FitSet needs one principal variable, got {sorted(principals)}")
         self.principal = principals.pop()
         self.fits = list(fits)
-        rows: dict[float, list[np.ndarray]] = {}
-        self._plan = []  # per fit: list of (segment, [(shift, row, monomial), ...])
-        for fit in self.fits:
-            seg_plans = []
-            for seg in fit.segments:
-                terms = []
-                for monomial, coefs in seg.groups:
-                    bucket = rows.setdefault(seg.shift, [])
-                    terms.append((seg.shift, len(bucket), monomial))
-                    bucket.append(coefs)
-                seg_plans.append((seg, terms))
-            self._plan.append(seg_plans)
-        self._matrices = {}
-        for shift, coef_list in rows.items():
-            k = max(len(c) for c in coef_list)
-            m = np.zeros((len(coef_list), k))
-            for i, c in enumerate(coef_list):
-                m[i, : len(c)] = c
-            self._matrices[shift] = m
+        self.names = [f.name for f in self.fits]
+        segments = [(i, seg) for i, f in enumerate(self.fits) for seg in f.segments]
+        self._shifts = np.array(sorted({seg.shift for _, seg in segments}))
+        self._degree = max(len(c) for _, seg in segments for _, c in seg.groups)
+        monomials = sorted({m for _, seg in segments for m, _ in seg.groups if m})
+        self._variables = sorted({v for m in monomials for v, _ in m})
+        self._max_power = max((pw for m in monomials for _, pw in m), default=0)
+        # exponents of each monomial by variable; the empty monomial (1) is row 0
+        self._mono_exp = np.zeros((len(monomials) + 1, max(len(self._variables), 1)), int)
+        for r, m in enumerate(monomials, start=1):
+            for v, pw in m:
+                self._mono_exp[r, self._variables.index(v)] = pw
+        mono_row = {m: r for r, m in enumerate(monomials, start=1)}
+        n_groups = sum(len(seg.groups) for _, seg in segments)
+        n_table = self._degree * len(self._shifts)
+        self._coef = np.zeros((n_groups, n_table))
+        self._group_mono = np.zeros(n_groups, int)
+        self._seg_sum = np.zeros((len(segments), n_groups))
+        g = 0
+        for k, (_, seg) in enumerate(segments):
+            col0 = int(np.searchsorted(self._shifts, seg.shift))
+            for m, c in seg.groups:
+                # table row for power j of shift index s is j * n_shifts + s
+                self._coef[g, np.arange(len(c)) * len(self._shifts) + col0] = c
+                self._group_mono[g] = mono_row.get(m, 0)
+                self._seg_sum[k, g] = 1.0
+                g += 1
+        self._fit_of_segment = np.zeros((len(self.fits), len(segments)))
+        bounds = []
+        for k, (i, seg) in enumerate(segments):
+            self._fit_of_segment[i, k] = 1.0
+            bounds.append(_disjoint_bounds(seg, self.fits[i].segments))
+        self._lo, self._hi, self._lo_inc, self._hi_inc = (np.array(b)[:, None]
+                                                         for b in zip(*bounds))
+        self._lo = self._lo.astype(float)
+        self._hi = self._hi.astype(float)
+        self._single = all(len(f.segments) == 1 for f in self.fits)
 
     def evaluate(self, principal: np.ndarray, alpha: np.ndarray,
                  others: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         """Values of every fit. principal and alpha (rad) share one batch shape; `others` maps
         variable names to arrays of that shape. Returns {fit name: array}."""
+        values = self.evaluate_array(principal, alpha, others)
         shape = np.shape(principal)
-        x = np.ravel(principal)
-        a_real = np.ravel(np.real(alpha))
-        flat = {k: np.ravel(v) for k, v in others.items()}
-        group_values = {}
-        for shift, m in self._matrices.items():
-            s = x - shift if shift else x
-            table = np.empty((m.shape[1],) + s.shape, dtype=np.result_type(s, float))
-            table[0] = 1.0
-            for i in range(1, m.shape[1]):
-                table[i] = table[i - 1] * s
-            group_values[shift] = m @ table
-        mono_cache: dict[Monomial, np.ndarray] = {}
-        out = {}
-        for fit, seg_plans in zip(self.fits, self._plan):
-            value = None
-            for seg, terms in reversed(seg_plans):  # first matching segment wins
-                seg_value = 0.0
-                for shift, row, monomial in terms:
-                    v = group_values[shift][row]
-                    if monomial:
-                        v = v * self._monomial(monomial, flat, mono_cache)
-                    seg_value = seg_value + v
-                value = seg_value if value is None else np.where(seg.contains(a_real),
-                                                                 seg_value, value)
-            out[fit.name] = np.reshape(value, shape)
-        return out
+        return {n: values[i].reshape(shape) for i, n in enumerate(self.names)}
 
-    @staticmethod
-    def _monomial(monomial: Monomial, flat, cache) -> np.ndarray:
-        v = cache.get(monomial)
-        if v is None:
-            v = 1.0
-            for var, pw in monomial:
-                x = flat[var]
-                v = v * (x if pw == 1 else x**pw)
-            cache[monomial] = v
-        return v
+    def evaluate_array(self, principal, alpha, others) -> np.ndarray:
+        """Values as one (n_fits, N) array, N the flattened batch size."""
+        x = np.ravel(principal)
+        dtype = np.result_type(x, *(others[v] for v in self._variables), float)
+        s = x[None, :] - self._shifts[:, None]  # (n_shifts, N)
+        table = np.empty((self._degree, len(self._shifts), x.size), dtype=dtype)
+        table[0] = 1.0
+        for j in range(1, self._degree):
+            np.multiply(table[j - 1], s, out=table[j])
+        groups = self._coef @ table.reshape(-1, x.size)  # (n_groups, N)
+        if self._variables:
+            var = np.stack([np.ravel(others[v]) for v in self._variables])  # (n_vars, N)
+            pw = np.empty((self._max_power + 1,) + var.shape, dtype=var.dtype)
+            pw[0] = 1.0
+            for j in range(1, self._max_power + 1):
+                np.multiply(pw[j - 1], var, out=pw[j])
+            mono = pw[self._mono_exp, np.arange(var.shape[0])].prod(axis=1)  # (n_mono+1, N)
+            groups = groups * mono[self._group_mono]
+        seg_values = self._seg_sum @ groups  # (n_segments, N)
+        if self._single:
+            return seg_values
+        a = np.ravel(np.real(alpha))[None, :]
+        inside = (np.where(self._lo_inc, a >= self._lo, a > self._lo)
+                  & np.where(self._hi_inc, a <= self._hi, a < self._hi))
+        return self._fit_of_segment @ (inside * seg_values)
+
+
+def _disjoint_bounds(seg: Segment, all_segments) -> tuple[float, float, bool, bool]:
+    """Bounds of `seg` with shared end points given to the earlier segment ("first matching
+    segment wins"), so that exactly one segment of a fit contains any alpha."""
+    lo_inc, hi_inc = seg.min_inclusive, seg.max_inclusive
+    for earlier in all_segments[: all_segments.index(seg)]:
+        if earlier.alpha_max == seg.alpha_min and earlier.max_inclusive:
+            lo_inc = False
+        if earlier.alpha_min == seg.alpha_max and earlier.min_inclusive:
+            hi_inc = False
+        if earlier.alpha_min < seg.alpha_max and seg.alpha_min < earlier.alpha_max:
+            raise ValueError(f"segments overlap in alpha: {earlier} and {seg}")
+    return seg.alpha_min, seg.alpha_max, lo_inc, hi_inc
 
 
 def abs_real(x: np.ndarray) -> np.ndarray:
