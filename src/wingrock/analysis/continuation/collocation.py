@@ -1,0 +1,440 @@
+"""Orthogonal collocation of the periodic boundary-value problem (as in AUTO-07p).
+
+A periodic orbit x(tau) of x' = f(x, p) with period T is written on the unit interval,
+u(t) = x(T t), t in [0, 1], so that
+
+    u'(t) = T f(u(t), p),    u(0) = u(1).
+
+The unit interval is cut into NTST mesh intervals [t_j, t_j+1] (not necessarily uniform).
+On each one u is a polynomial of degree NCOL, represented by its values at NCOL + 1
+equally spaced nodes; neighbouring intervals share their end node, so there are
+NTST * NCOL + 1 nodes in all (the last one is t = 1, tied to the first by periodicity).
+The differential equation is imposed at the NCOL Gauss-Legendre points of every interval.
+
+Unknown vector X = [U.ravel(), T, p] where U has shape (NTST * NCOL + 1, n) (the node values,
+in the units of the problem), T is the period (time unit of f) and p the free parameter.
+
+The equations are: collocation (NTST * NCOL * n), periodicity u(0) - u(1) (n), the integral
+phase condition  int_0^1 <u(t), u_ref'(t)> dt = 0  against a reference orbit (1), and one
+more *linear* condition c . X = c0 supplied by the caller (pseudo-arclength, fixed parameter,
+fixed amplitude).  Every call of `Collocation.linearize` evaluates f (and the finite-difference
+state and parameter Jacobians) at all NTST * NCOL collocation points in a single batched call.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from math import comb
+from typing import Callable
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from scipy.interpolate import CubicSpline
+
+ModelFn = Callable[[np.ndarray, np.ndarray], np.ndarray]
+JacobianFn = Callable[[np.ndarray, float], tuple]
+
+
+def gauss_legendre_01(m: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre points and weights on [0, 1]."""
+    z, w = np.polynomial.legendre.leggauss(m)
+    return (z + 1.0) / 2.0, w / 2.0
+
+
+def lagrange_basis(nodes: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Values and first derivatives of the Lagrange basis of `nodes` at `points`.
+
+    Returns (V, D), each of shape (len(points), len(nodes)).
+    """
+    nodes = np.asarray(nodes, float)
+    points = np.asarray(points, float)
+    k1 = len(nodes)
+    V = np.empty((len(points), k1))
+    D = np.empty((len(points), k1))
+    for k in range(k1):
+        others = np.delete(nodes, k)
+        denom = np.prod(nodes[k] - others)
+        diff = points[:, None] - others[None, :]
+        V[:, k] = np.prod(diff, axis=1) / denom
+        d = np.zeros(len(points))
+        for l in range(len(others)):
+            d += np.prod(np.delete(diff, l, axis=1), axis=1)
+        D[:, k] = d / denom
+    return V, D
+
+
+class NewtonFailure(Exception):
+    """Raised by the corrector; `reason` is "nan" or "diverged"."""
+
+    def __init__(self, reason: str, message: str):
+        super().__init__(message)
+        self.reason = reason
+
+
+@dataclass
+class Linearization:
+    """Residual and Jacobian of the full system at one X (see module docstring)."""
+
+    G: np.ndarray  # residual, length n_unknowns
+    J: sp.csc_matrix  # Jacobian, square
+    blocks: np.ndarray  # (NTST, NCOL*n, (NCOL+1)*n) collocation blocks d(colloc)/dU
+    f_gauss: np.ndarray  # (NTST, NCOL, n) f at the collocation points
+
+    _lu: object | None = None
+
+    @property
+    def lu(self):
+        if self._lu is None:
+            self._lu = spla.splu(self.J)
+        return self._lu
+
+
+class Collocation:
+    """Discretisation of periodic orbits of a vectorised model on a given mesh.
+
+    f(x, p): x (..., n), p (...) -> (..., n), in the units of the problem.
+    jacobian(x, p) -> (A (n, n), dfdp (n,)) at one point (optional; batched use is
+    attempted when it accepts stacked points, verified against a single-point call).
+    """
+
+    def __init__(
+        self,
+        f: ModelFn,
+        n: int,
+        ntst: int,
+        ncol: int,
+        jacobian: JacobianFn | None = None,
+        mesh: np.ndarray | None = None,
+        fd_step: float = 6e-6,
+        state_weights: np.ndarray | None = None,
+    ):
+        self.f = f
+        self.n = int(n)
+        self.N = int(ntst)
+        self.m = int(ncol)
+        self.jacobian = jacobian
+        self._jac_batched: bool | None = None
+        self.fd_step = float(fd_step)
+        self.state_weights = (
+            np.ones(self.n) if state_weights is None else np.asarray(state_weights, float)
+        )
+        m = self.m
+        self.sigma = np.linspace(0.0, 1.0, m + 1)
+        self.zeta, self.wg = gauss_legendre_01(m)
+        self.L, self.D = lagrange_basis(self.sigma, self.zeta)  # (m, m+1)
+        self.n_nodes = self.N * m + 1
+        self.n_unknowns = self.n_nodes * self.n + 2
+        self.iT = self.n_nodes * self.n
+        self.ip = self.iT + 1
+        self.idx = np.arange(self.N)[:, None] * m + np.arange(m + 1)[None, :]  # (N, m+1)
+        self.set_mesh(np.linspace(0.0, 1.0, self.N + 1) if mesh is None else mesh)
+        self._build_pattern()
+
+    # ------------------------------------------------------------------ mesh
+    def set_mesh(self, mesh: np.ndarray) -> None:
+        mesh = np.asarray(mesh, float)
+        if mesh.shape != (self.N + 1,) or mesh[0] != 0.0 or mesh[-1] != 1.0:
+            raise ValueError("mesh must have NTST+1 points from 0 to 1")
+        h = np.diff(mesh)
+        if np.any(h <= 0):
+            raise ValueError("mesh must be strictly increasing")
+        self.mesh = mesh
+        self.h = h
+        self.node_times = np.concatenate(
+            [(mesh[:-1, None] + h[:, None] * self.sigma[None, :-1]).ravel(), [1.0]]
+        )
+        self.gauss_times = (mesh[:-1, None] + h[:, None] * self.zeta[None, :]).ravel()
+        # quadrature weights for int_0^1 g(t) dt at the gauss points, shape (N, m)
+        self.qw = h[:, None] * self.wg[None, :]
+
+    def _build_pattern(self) -> None:
+        N, m, n = self.N, self.m, self.n
+        j = np.arange(N)[:, None, None, None, None]
+        i = np.arange(m)[None, :, None, None, None]
+        a = np.arange(n)[None, None, :, None, None]
+        k = np.arange(m + 1)[None, None, None, :, None]
+        b = np.arange(n)[None, None, None, None, :]
+        shape = (N, m, n, m + 1, n)
+        self._blk_rows = np.broadcast_to((j * m + i) * n + a, shape).ravel()
+        self._blk_cols = np.broadcast_to((j * m + k) * n + b, shape).ravel()
+        nr = N * m * n
+        self._n_colloc = nr
+        r = np.arange(nr)
+        self._Tp_rows = np.concatenate([r, r])
+        self._Tp_cols = np.concatenate([np.full(nr, self.iT), np.full(nr, self.ip)])
+        a = np.arange(n)
+        self._per_rows = np.concatenate([nr + a, nr + a])
+        self._per_cols = np.concatenate([a, (self.n_nodes - 1) * n + a])
+        self._per_vals = np.concatenate([np.ones(n), -np.ones(n)])
+        self._row_phase = nr + n
+        self._row_extra = nr + n + 1
+        allc = np.arange(self.n_unknowns)
+        self._dense_rows = np.concatenate(
+            [np.full(self.n_nodes * n, self._row_phase), np.full(self.n_unknowns, self._row_extra)]
+        )
+        self._dense_cols = np.concatenate([np.arange(self.n_nodes * n), allc])
+
+    # ------------------------------------------------------------ unpacking
+    def split(self, X: np.ndarray) -> tuple[np.ndarray, float, float]:
+        return X[: self.iT].reshape(self.n_nodes, self.n), float(X[self.iT]), float(X[self.ip])
+
+    def pack(self, U: np.ndarray, T: float, p: float) -> np.ndarray:
+        return np.concatenate([np.asarray(U, float).ravel(), [T, p]])
+
+    def at_gauss(self, U: np.ndarray) -> np.ndarray:
+        """Orbit values at the collocation points, (N, m, n)."""
+        return np.einsum("ik,jkn->jin", self.L, U[self.idx])
+
+    def derivative_at_gauss(self, U: np.ndarray) -> np.ndarray:
+        """du/dt at the collocation points, (N, m, n)."""
+        return np.einsum("ik,jkn->jin", self.D, U[self.idx]) / self.h[:, None, None]
+
+    # ----------------------------------------------------------- functionals
+    def _scatter(self, per_interval: np.ndarray) -> np.ndarray:
+        out = np.zeros((self.n_nodes, self.n))
+        np.add.at(out, self.idx.ravel(), per_interval.reshape(-1, self.n))
+        return out
+
+    def phase_vector(self, U_ref: np.ndarray) -> np.ndarray:
+        """Row vector phi with phi . U = int_0^1 <u(t), u_ref'(t)> dt (Gauss quadrature)."""
+        dref = np.einsum("ik,jkn->jin", self.D, U_ref[self.idx])  # h_j * u_ref'
+        contrib = np.einsum("i,ik,jin->jkn", self.wg, self.L, dref)
+        return self._scatter(contrib).ravel()
+
+    def gram(self, V: np.ndarray) -> np.ndarray:
+        """W V with  U . (W V) = int_0^1 <u, v>_w dt  (state weights w), V (n_nodes, n)."""
+        Vg = self.at_gauss(V) * self.state_weights
+        contrib = np.einsum("ji,ik,jin->jkn", self.qw, self.L, Vg)
+        return self._scatter(contrib)
+
+    def mean(self, U: np.ndarray) -> np.ndarray:
+        return np.einsum("ji,jin->n", self.qw, self.at_gauss(U))
+
+    # --------------------------------------------------------- model calls
+    def _call_f(self, x: np.ndarray, p: np.ndarray) -> np.ndarray:
+        out = np.asarray(self.f(x, p), dtype=float)
+        if out.shape != x.shape:
+            out = np.broadcast_to(out, x.shape)
+        return out
+
+    def f_at(self, Z: np.ndarray, p: float) -> np.ndarray:
+        """f at stacked points Z (..., n), one call."""
+        flat = Z.reshape(-1, self.n)
+        return self._call_f(flat, np.full(flat.shape[0], p)).reshape(Z.shape)
+
+    def f_and_jacobians(self, Z: np.ndarray, p: float):
+        """f, state Jacobian and parameter derivative at points Z (M, n).
+
+        Without a user Jacobian: central differences, all 2n+2 perturbations of all M points
+        in ONE batched call of f.  Returns F (M, n), A (M, n, n), fp (M, n).
+        """
+        M, n = Z.shape
+        if self.jacobian is not None:
+            F = self._call_f(Z, np.full(M, p))
+            A, fp = self._user_jacobians(Z, p)
+            return F, A, fp
+        hx = self.fd_step * (1.0 + np.abs(Z))  # (M, n)
+        hp = self.fd_step * (1.0 + abs(p))
+        X = np.broadcast_to(Z, (2 * n + 3, M, n)).copy()
+        ar = np.arange(n)
+        X[1 + ar, :, ar] += hx.T
+        X[1 + n + ar, :, ar] -= hx.T
+        P = np.full((2 * n + 3, M), float(p))
+        P[2 * n + 1] += hp
+        P[2 * n + 2] -= hp
+        Fall = self._call_f(X.reshape(-1, n), P.reshape(-1)).reshape(2 * n + 3, M, n)
+        F = Fall[0]
+        # A[m, row, col]
+        A = np.transpose((Fall[1 : 1 + n] - Fall[1 + n : 1 + 2 * n]), (1, 2, 0)) / (
+            2.0 * hx[:, None, :]
+        )
+        fp = (Fall[2 * n + 1] - Fall[2 * n + 2]) / (2.0 * hp)
+        return F, A, fp
+
+    def _user_jacobians(self, Z: np.ndarray, p: float):
+        M, n = Z.shape
+        if self._jac_batched is None:
+            self._jac_batched = False
+            try:
+                A, fp = self.jacobian(Z, np.full(M, p))
+                A = np.asarray(A, float)
+                fp = np.asarray(fp, float)
+                if A.shape == (M, n, n) and fp.shape == (M, n):
+                    A0, fp0 = self.jacobian(Z[0], p)
+                    if np.allclose(A[0], A0, rtol=1e-10, atol=1e-12) and np.allclose(
+                        fp[0], fp0, rtol=1e-10, atol=1e-12
+                    ):
+                        self._jac_batched = True
+                        return A, fp
+            except Exception:  # noqa: BLE001 - single-point interface only
+                pass
+        if self._jac_batched:
+            A, fp = self.jacobian(Z, np.full(M, p))
+            return np.asarray(A, float), np.asarray(fp, float)
+        A = np.empty((M, n, n))
+        fp = np.empty((M, n))
+        for q in range(M):
+            a, b = self.jacobian(Z[q], p)
+            A[q] = a
+            fp[q] = np.ravel(b)
+        return A, fp
+
+    def jacobian_at(self, x: np.ndarray, p: float) -> tuple[np.ndarray, np.ndarray]:
+        """State Jacobian and df/dp at one point."""
+        _, A, fp = self.f_and_jacobians(np.asarray(x, float)[None, :], p)
+        return A[0], fp[0]
+
+    # ---------------------------------------------------------- the system
+    def linearize(
+        self, X: np.ndarray, phase: np.ndarray, c: np.ndarray, c0: float
+    ) -> Linearization:
+        """Residual and sparse Jacobian of [collocation; periodicity; phase; c.X - c0]."""
+        N, m, n = self.N, self.m, self.n
+        U, T, p = self.split(X)
+        Ug = U[self.idx]
+        Z = np.einsum("ik,jkn->jin", self.L, Ug)
+        dZ = np.einsum("ik,jkn->jin", self.D, Ug) / self.h[:, None, None]
+        F, A, fp = self.f_and_jacobians(Z.reshape(-1, n), p)
+        F = F.reshape(N, m, n)
+        G = np.empty(self.n_unknowns)
+        G[: self._n_colloc] = (dZ - T * F).ravel()
+        G[self._n_colloc : self._n_colloc + n] = U[0] - U[-1]
+        G[self._row_phase] = phase @ X[: self.iT]
+        G[self._row_extra] = c @ X - c0
+        if not np.all(np.isfinite(G)) or not np.all(np.isfinite(A)) or not np.all(np.isfinite(fp)):
+            raise NewtonFailure("nan", f"f returned NaN/inf at p={p:.6g}")
+        A = A.reshape(N, m, n, n)
+        eye = np.eye(n)
+        blk = (self.D[None, :, None, :, None] / self.h[:, None, None, None, None]) * eye[
+            None, None, :, None, :
+        ] - T * self.L[None, :, None, :, None] * A[:, :, :, None, :]
+        vals = np.concatenate(
+            [
+                blk.ravel(),
+                -F.ravel(),
+                -T * fp.ravel(),
+                self._per_vals,
+                phase,
+                c,
+            ]
+        )
+        rows = np.concatenate(
+            [self._blk_rows, self._Tp_rows, self._per_rows, self._dense_rows]
+        )
+        cols = np.concatenate(
+            [self._blk_cols, self._Tp_cols, self._per_cols, self._dense_cols]
+        )
+        J = sp.csc_matrix((vals, (rows, cols)), shape=(self.n_unknowns, self.n_unknowns))
+        return Linearization(G=G, J=J, blocks=blk.reshape(N, m * n, (m + 1) * n), f_gauss=F)
+
+    def newton(
+        self,
+        X0: np.ndarray,
+        phase: np.ndarray,
+        c: np.ndarray,
+        c0: float,
+        tol: float,
+        max_iter: int,
+    ) -> tuple[np.ndarray, Linearization, int]:
+        """Newton's method; returns (X, linearization at X, iterations).
+
+        Converged when the Newton update is below tol * (1 + |value|) in every component
+        class (orbit, period, parameter) and the next residual is small.
+        """
+        X = np.array(X0, float)
+        prev = np.inf
+        scale_u = 1.0 + np.max(np.abs(X[: self.iT]))
+        for it in range(1, max_iter + 1):
+            lin = self.linearize(X, phase, c, c0)
+            try:
+                dX = lin.lu.solve(-lin.G)
+            except RuntimeError as exc:  # singular matrix
+                raise NewtonFailure("diverged", f"singular Jacobian ({exc})") from exc
+            if not np.all(np.isfinite(dX)):
+                raise NewtonFailure("diverged", "non-finite Newton step")
+            X = X + dX
+            err = max(
+                np.max(np.abs(dX[: self.iT])) / scale_u,
+                abs(dX[self.iT]) / (1.0 + abs(X[self.iT])),
+                abs(dX[self.ip]) / (1.0 + abs(X[self.ip])),
+            )
+            if not np.isfinite(X[self.iT]) or X[self.iT] <= 0:
+                raise NewtonFailure("diverged", "period became non-positive")
+            if err < tol:
+                lin = self.linearize(X, phase, c, c0)
+                return X, lin, it
+            if it >= 3 and err > 2.0 * prev:
+                raise NewtonFailure("diverged", f"Newton diverging (update {err:.3g})")
+            prev = err
+        raise NewtonFailure("diverged", f"no convergence in {max_iter} Newton iterations")
+
+    # ----------------------------------------------------- interpolation
+    def evaluate(self, U: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """The piecewise polynomial orbit at phases t in [0, 1] (values wrapped mod 1)."""
+        t = np.asarray(t, float)
+        tt = np.where((t >= 0) & (t <= 1), t, np.mod(t, 1.0))
+        j = np.clip(np.searchsorted(self.mesh, tt, side="right") - 1, 0, self.N - 1)
+        s = (tt - self.mesh[j]) / self.h[j]
+        V, _ = lagrange_basis(self.sigma, s)
+        return np.einsum("pk,pkn->pn", V, U[self.idx[j]])
+
+    def dense_samples(self, U: np.ndarray, per_interval: int) -> tuple[np.ndarray, np.ndarray]:
+        """Orbit at `per_interval` equally spaced points in every mesh interval."""
+        s = np.arange(per_interval) / per_interval
+        V, _ = lagrange_basis(self.sigma, s)
+        vals = np.einsum("pk,jkn->jpn", V, U[self.idx]).reshape(-1, self.n)
+        times = (self.mesh[:-1, None] + self.h[:, None] * s[None, :]).ravel()
+        return times, vals
+
+    def adapted_mesh(self, U: np.ndarray, floor: float = 0.02) -> np.ndarray:
+        """New mesh equidistributing |u^(NCOL+1)|^(1/(NCOL+1)) (AUTO's indicator).
+
+        The NCOL-th derivative is constant on each interval (NCOL-th difference of the nodes);
+        the (NCOL+1)-th is approximated by the jumps of the NCOL-th at the mesh points.
+        A small floor (fraction of the mean density) keeps intervals from growing unboundedly.
+        """
+        m = self.m
+        coeff = np.array([(-1) ** (m - k) * comb(m, k) for k in range(m + 1)], float)
+        dm = np.einsum("k,jkn->jn", coeff, U[self.idx]) / (self.h / m)[:, None] ** m
+        hp = np.roll(self.h, 1)
+        jump = np.abs(dm - np.roll(dm, 1, axis=0)) / ((self.h + hp) / 2.0)[:, None]
+        q = 0.5 * (jump + np.roll(jump, -1, axis=0))  # per interval
+        q = np.sqrt(np.sum((q * np.sqrt(self.state_weights)) ** 2, axis=1))
+        rho = q ** (1.0 / (m + 1))
+        if not np.all(np.isfinite(rho)) or np.max(rho) <= 0:
+            return self.mesh.copy()
+        rho = rho + floor * np.mean(rho)
+        E = np.concatenate([[0.0], np.cumsum(rho * self.h)])
+        new = np.interp(np.linspace(0.0, E[-1], self.N + 1), E, self.mesh)
+        new[0], new[-1] = 0.0, 1.0
+        return new
+
+    def remeshed(self, U: np.ndarray, new_mesh: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Node values on `new_mesh` of the orbit U given on the current mesh.
+
+        Returns (U_new, node_times_new); does not change self.
+        """
+        h = np.diff(new_mesh)
+        times = np.concatenate(
+            [(new_mesh[:-1, None] + h[:, None] * self.sigma[None, :-1]).ravel(), [1.0]]
+        )
+        vals = self.evaluate(U, times)
+        vals[-1] = U[-1]
+        return vals, times
+
+
+def nodes_from_samples(
+    samples: np.ndarray, phases: np.ndarray, node_times: np.ndarray
+) -> np.ndarray:
+    """Periodic cubic-spline interpolation of samples of one period onto node times."""
+    samples = np.asarray(samples, float)
+    phases = np.asarray(phases, float)
+    if abs(phases[-1] - 1.0) > 1e-12:
+        phases = np.concatenate([phases, [1.0]])
+        samples = np.vstack([samples, samples[:1]])
+    else:
+        samples = samples.copy()
+        samples[-1] = samples[0]
+    cs = CubicSpline(phases, samples, bc_type="periodic", axis=0)
+    return cs(node_times)

@@ -1,0 +1,835 @@
+"""Continuation of periodic orbits (limit cycles) by orthogonal collocation, AUTO-07p style.
+
+General: works for any vectorised model ``f(x, p)`` (x of shape (..., n), p of shape (...)
+or a scalar, returning (..., n)); nothing here is specific to the F-15.
+
+Method
+------
+* Orbit u(t) = x(T t) on t in [0, 1] with the period T as an unknown; orthogonal collocation
+  with NTST mesh intervals and NCOL Gauss-Legendre points per interval (see
+  :mod:`.collocation`); periodicity u(0) = u(1); AUTO's integral phase condition
+  int_0^1 <u(t), u_prev'(t)> dt = 0 against the previous orbit.
+* Pseudo-arclength continuation in (orbit, period, parameter) with the inner product
+  <a, b> = int_0^1 <a_u(t), b_u(t)>_w dt + theta_T a_T b_T + theta_p a_p b_p
+  (w: optional per-state weights, theta_T = ``period_weight``, theta_p = ``parameter_weight``).
+  Every Newton iteration evaluates f (with finite-difference Jacobians) on the whole mesh in
+  one batched call and solves the sparse bordered system with SuperLU.
+* Adaptive mesh: every ``adapt_every`` steps the mesh is redistributed (AUTO's equidistribution
+  of |u^(NCOL+1)|^(1/(NCOL+1))) and the current orbit re-converged on the new mesh.
+* Floquet multipliers from the collocation Jacobian: per-interval condensation into transfer
+  matrices, then a cyclic (periodic) eigenvalue problem with the trivial multiplier deflated
+  by its eigenvector (see :mod:`.floquet`).
+* Special points of cycles, detected on every step and located (secant/Illinois on a test
+  function, the bracket kept by the discrete stability signature):
+  "fold_cycle" (the parameter turns back), "period_doubling" (real multiplier through -1),
+  "torus" (complex pair through the unit circle), "bp_cycle" (real multiplier through +1
+  without the parameter turning back).  Steps that contain several events are subdivided.
+  Guarantee: between two consecutive branch points every change of ``n_unstable`` is
+  covered by at least one label ("stability_change" if no class fits).
+
+Units: states and parameter in the units of the problem; period in the time unit of f;
+phases t in [0, 1] are fractions of the period.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Callable, Sequence
+
+import numpy as np
+
+from .branch import Branch, SpecialPoint
+from .collocation import Collocation, NewtonFailure, nodes_from_samples
+from .floquet import floquet_multipliers, transfer_matrices
+
+__all__ = [
+    "PeriodicSettings",
+    "continue_periodic_from_hopf",
+    "continue_periodic",
+]
+
+ProgressFn = Callable[[int, float, float, int], None]
+
+
+@dataclass(frozen=True)
+class PeriodicSettings:
+    """Settings of periodic-orbit continuation (validated on construction).
+
+    Discretisation
+        ntst: number of mesh intervals (NTST). ncol: collocation points per interval (NCOL,
+        Gauss-Legendre; polynomial degree NCOL).
+    Step control (pseudo-arclength, in the norm described in the module docstring)
+        ds: first step; ds_min: stop when a failing step must go below it; ds_max: largest
+        step. step_grow / step_shrink: factors after easy (<= fast_newton iterations) /
+        hard (>= slow_newton iterations) steps; failed steps are halved.
+        parameter_weight, period_weight: theta_p, theta_T of the norm; state_weights: optional
+        per-state weights w (length n) of the orbit part.
+    Stops
+        max_points: number of orbits on the branch (the first orbit included).
+        p_min, p_max: parameter bounds (the last point is put exactly on the bound).
+        period_max: stop when the period exceeds it (period blow-up, approach to a homoclinic
+        orbit); time unit of f.
+    Start
+        initial_amplitude: amplitude of the first orbit from a Hopf point, in the units of the
+        problem, measured on the largest component of the eigenvector.
+    Newton
+        newton_tol: relative update size at convergence; newton_max_iter: iterations.
+    Mesh
+        adapt_every: re-mesh every k accepted steps (0: fixed mesh); mesh_floor: fraction of
+        the mean mesh density added everywhere (keeps flat parts resolved).
+    Stability and detection
+        stability_tol: a multiplier counts as outside the unit circle when |mu| > 1 + tol.
+        detect_special_points: detect and locate special points.
+        locate_tol: stop locating when the test function (|mu -/+ 1|, ||mu| - 1| or the
+        parameter component of the unit tangent) is below it.
+        max_locate_iter: corrector solves per located point.
+    Output
+        profile_points: orbit profiles are sampled at phases linspace(0, 1, profile_points)
+        (endpoint included, so the first and last rows coincide).
+    fd_step: relative step of the central finite differences (Jacobians of f).
+    """
+
+    ntst: int = 40
+    ncol: int = 4
+    ds: float = 0.05
+    ds_min: float = 1e-6
+    ds_max: float = 0.5
+    max_points: int = 200
+    p_min: float = -math.inf
+    p_max: float = math.inf
+    period_max: float = math.inf
+    initial_amplitude: float = 1e-3
+    newton_tol: float = 1e-9
+    newton_max_iter: int = 10
+    adapt_every: int = 3
+    mesh_floor: float = 0.02
+    parameter_weight: float = 1.0
+    period_weight: float = 1.0
+    state_weights: tuple[float, ...] | None = None
+    step_grow: float = 1.5
+    step_shrink: float = 0.5
+    fast_newton: int = 3
+    slow_newton: int = 6
+    stability_tol: float = 1e-6
+    detect_special_points: bool = True
+    locate_tol: float = 1e-9
+    max_locate_iter: int = 40
+    profile_points: int = 100
+    fd_step: float = 6e-6
+
+    def __post_init__(self) -> None:
+        def need(cond: bool, msg: str) -> None:
+            if not cond:
+                raise ValueError(f"PeriodicSettings: {msg}")
+
+        for name in ("ntst", "ncol", "max_points", "newton_max_iter", "adapt_every",
+                     "fast_newton", "slow_newton", "max_locate_iter", "profile_points"):
+            v = getattr(self, name)
+            need(isinstance(v, (int, np.integer)) and not isinstance(v, bool),
+                 f"{name} must be an integer, got {v!r}")
+        need(self.ntst >= 2, "ntst must be >= 2")
+        need(1 <= self.ncol <= 7, "ncol must be between 1 and 7")
+        need(self.max_points >= 1, "max_points must be >= 1")
+        need(self.newton_max_iter >= 1, "newton_max_iter must be >= 1")
+        need(self.adapt_every >= 0, "adapt_every must be >= 0")
+        need(self.profile_points >= 2, "profile_points must be >= 2")
+        for name in ("ds", "ds_min", "ds_max", "initial_amplitude", "newton_tol",
+                     "fd_step", "locate_tol"):
+            v = getattr(self, name)
+            need(np.isfinite(v) and v > 0, f"{name} must be positive and finite, got {v!r}")
+        need(self.ds_min <= self.ds <= self.ds_max, "need ds_min <= ds <= ds_max")
+        need(self.p_min < self.p_max, "need p_min < p_max")
+        need(self.period_max > 0, "period_max must be positive")
+        need(self.step_grow >= 1.0, "step_grow must be >= 1")
+        need(0.0 < self.step_shrink <= 1.0, "step_shrink must be in (0, 1]")
+        need(self.parameter_weight > 0, "parameter_weight must be positive")
+        need(self.period_weight >= 0, "period_weight must be >= 0")
+        need(self.stability_tol >= 0, "stability_tol must be >= 0")
+        need(self.mesh_floor >= 0, "mesh_floor must be >= 0")
+        if self.state_weights is not None:
+            w = np.asarray(self.state_weights, float)
+            need(w.ndim == 1 and np.all(w > 0) and np.all(np.isfinite(w)),
+                 "state_weights must be positive")
+
+
+# ---------------------------------------------------------------------------- points
+@dataclass
+class _Pt:
+    """A converged orbit with its unit tangent and multipliers (internal)."""
+
+    X: np.ndarray
+    tau: np.ndarray
+    mu: np.ndarray  # (n,), trivial first
+    defect: float
+    mesh: np.ndarray
+    s: float = 0.0  # arclength from the base of the current step
+    iters: int = 0
+    nu: int = 0
+    n_gt1: int = 0
+    n_ltm1: int = 0
+    phase: np.ndarray | None = field(default=None, repr=False)
+
+
+class _Engine:
+    def __init__(self, f, n, settings: PeriodicSettings, jacobian):
+        self.s = settings
+        sw = None if settings.state_weights is None else np.asarray(settings.state_weights, float)
+        if sw is not None and sw.shape != (n,):
+            raise ValueError(f"state_weights must have length n={n}")
+        self.coll = Collocation(
+            f, n, settings.ntst, settings.ncol, jacobian=jacobian,
+            fd_step=settings.fd_step, state_weights=sw,
+        )
+        self.n = n
+
+    # ---------------------------------------------------------------- norms
+    def wvec(self, v: np.ndarray) -> np.ndarray:
+        c = self.coll
+        out = np.empty_like(v)
+        out[: c.iT] = c.gram(v[: c.iT].reshape(c.n_nodes, c.n)).ravel()
+        out[c.iT] = self.s.period_weight * v[c.iT]
+        out[c.ip] = self.s.parameter_weight * v[c.ip]
+        return out
+
+    def wnorm(self, v: np.ndarray) -> float:
+        return float(np.sqrt(max(v @ self.wvec(v), 0.0)))
+
+    # ------------------------------------------------------------- analysis
+    def analyze(self, X: np.ndarray, lin, s: float = 0.0, iters: int = 0) -> _Pt:
+        """Tangent (from the last row of lin.J) and Floquet multipliers at a solution."""
+        c = self.coll
+        e = np.zeros(c.n_unknowns)
+        e[-1] = 1.0
+        tau = lin.lu.solve(e)
+        tau /= self.wnorm(tau)
+        U, T, p = c.split(X)
+        flow = c.f_at(U[:: c.m], p)
+        fr = floquet_multipliers(transfer_matrices(lin.blocks, c.n), flow)
+        pt = _Pt(X=X.copy(), tau=tau, mu=fr.multipliers, defect=fr.defect,
+                 mesh=c.mesh.copy(), s=s, iters=iters)
+        self.classify_stability(pt)
+        return pt
+
+    def classify_stability(self, pt: _Pt, tol: float | None = None) -> None:
+        tol = self.s.stability_tol if tol is None else tol
+        nt = pt.mu[1:]
+        real = nt.imag == 0
+        pt.nu = int(np.sum(np.abs(nt) > 1 + tol))
+        pt.n_gt1 = int(np.sum(real & (nt.real > 1 + tol)))
+        pt.n_ltm1 = int(np.sum(real & (nt.real < -1 - tol)))
+
+    def phase_of(self, pt: _Pt) -> np.ndarray:
+        if pt.phase is None:
+            U, _, _ = self.coll.split(pt.X)
+            pt.phase = self.coll.phase_vector(U)
+        return pt.phase
+
+    # ------------------------------------------------------------ corrector
+    def step(self, base: _Pt, ds: float, guess: np.ndarray | None = None) -> _Pt:
+        """Pseudo-arclength step of length ds from base (raises NewtonFailure)."""
+        c = self.wvec(base.tau)
+        c0 = float(c @ base.X + ds)
+        X0 = base.X + ds * base.tau if guess is None else guess
+        X, lin, it = self.coll.newton(
+            X0, self.phase_of(base), c, c0, self.s.newton_tol, self.s.newton_max_iter
+        )
+        return self.analyze(X, lin, s=ds, iters=it)
+
+    def substep(self, base: _Pt, s: float) -> _Pt | None:
+        try:
+            return self.step(base, s)
+        except NewtonFailure:
+            return None
+
+    def land_on_parameter(self, base: _Pt, new: _Pt, bound: float) -> _Pt | None:
+        """Solve for the orbit with p = bound between base and new."""
+        c = self.coll
+        frac = (bound - base.X[c.ip]) / (new.X[c.ip] - base.X[c.ip])
+        X0 = base.X + frac * (new.X - base.X)
+        row = np.zeros(c.n_unknowns)
+        row[c.ip] = 1.0
+        try:
+            X, _, it = c.newton(X0, self.phase_of(base), row, bound,
+                                self.s.newton_tol, self.s.newton_max_iter)
+            cw = self.wvec(base.tau)
+            lin = c.linearize(X, self.phase_of(base), cw, float(cw @ X))
+            pt = self.analyze(X, lin, s=float(cw @ (X - base.X)), iters=it)
+        except NewtonFailure:
+            return None
+        pt.X[c.ip] = bound
+        return pt
+
+    def remesh(self, pt: _Pt) -> _Pt:
+        """Adapt the mesh to pt and re-converge it there (returns pt unchanged on failure)."""
+        c = self.coll
+        U, T, p = c.split(pt.X)
+        new_mesh = c.adapted_mesh(U, floor=self.s.mesh_floor)
+        if np.max(np.abs(new_mesh - c.mesh)) < 1e-3 / c.N:
+            return pt
+        old_mesh = c.mesh.copy()
+        U_new, _ = c.remeshed(U, new_mesh)
+        tU, _ = c.remeshed(pt.tau[: c.iT].reshape(c.n_nodes, c.n), new_mesh)
+        c.set_mesh(new_mesh)
+        X = c.pack(U_new, T, p)
+        tau = c.pack(tU, pt.tau[c.iT], pt.tau[c.ip])
+        tau /= self.wnorm(tau)
+        cw = self.wvec(tau)
+        try:
+            Xc, lin, it = c.newton(X, c.phase_vector(U_new), cw, float(cw @ X),
+                                   self.s.newton_tol, self.s.newton_max_iter)
+        except NewtonFailure:
+            c.set_mesh(old_mesh)
+            return pt
+        return self.analyze(Xc, lin, iters=it)
+
+    # ------------------------------------------------------------ detection
+    def _flags(self, a: _Pt, b: _Pt):
+        c = self.coll
+        P = (a.n_gt1 - b.n_gt1) % 2 == 1
+        M = (a.n_ltm1 - b.n_ltm1) % 2 == 1
+        F = np.sign(a.tau[c.ip]) * np.sign(b.tau[c.ip]) < 0
+        dn = b.nu - a.nu
+        return P, M, F, dn
+
+    def classify_step(self, a: _Pt, b: _Pt) -> str | None:
+        P, M, F, dn = self._flags(a, b)
+        if not (P or M or F or dn != 0):
+            return None
+        if F and not M and ((P and abs(dn) == 1) or (not P and dn == 0)):
+            return "fold_cycle"
+        if P and not M and not F and abs(dn) == 1:
+            return "bp_cycle"
+        if M and not P and not F and abs(dn) == 1:
+            return "period_doubling"
+        if not (P or M or F) and abs(dn) == 2:
+            return "torus"
+        if not (P or M or F) and dn == 0:
+            return None
+        return "multiple"
+
+    def detect(self, base: _Pt, a: _Pt, b: _Pt, ds: float, depth: int = 0) -> list:
+        """Events between a and b (sub-step points of the step from base); list of
+        (kind, located point, a, b)."""
+        kind = self.classify_step(a, b)
+        if kind is None:
+            return []
+        if kind != "multiple":
+            return [self.locate(base, a, b, kind)]
+        if depth >= 14 or (b.s - a.s) <= 1e-7 * abs(ds):
+            return self.unresolved(a, b)
+        mid = self.substep(base, 0.5 * (a.s + b.s))
+        if mid is None:
+            return self.unresolved(a, b)
+        return self.detect(base, a, mid, ds, depth + 1) + self.detect(base, mid, b, ds, depth + 1)
+
+    def unresolved(self, a: _Pt, b: _Pt) -> list:
+        P, M, F, dn = self._flags(a, b)
+        out = []
+        if F:
+            out.append(("fold_cycle", b, a, b))
+        if P and not F:
+            out.append(("bp_cycle", b, a, b))
+        if M:
+            out.append(("period_doubling", b, a, b))
+        if abs(dn) > int(P) + int(M) or not out and dn != 0:
+            out.append(("stability_change", b, a, b))
+        return out
+
+    def _test(self, kind: str, pt: _Pt):
+        """(side key, magnitude of the test function) of pt for an event kind."""
+        c = self.coll
+        nt = pt.mu[1:]
+        real = nt.imag == 0
+        if kind == "fold_cycle":
+            return bool(pt.tau[c.ip] > 0), abs(pt.tau[c.ip])
+        if kind == "bp_cycle":
+            g = np.min(np.abs(nt[real].real - 1.0)) if np.any(real) else None
+            return pt.n_gt1 % 2, g
+        if kind == "period_doubling":
+            g = np.min(np.abs(nt[real].real + 1.0)) if np.any(real) else None
+            return pt.n_ltm1 % 2, g
+        if kind == "torus":
+            cx = ~real
+            g = np.min(np.abs(np.abs(nt[cx]) - 1.0)) if np.any(cx) else None
+            return pt.nu, g
+        return pt.nu, None
+
+    def locate(self, base: _Pt, a: _Pt, b: _Pt, kind: str):
+        s = self.s
+        ka, _ = self._test(kind, a)
+
+        def signed(pt):
+            k, g = self._test(kind, pt)
+            if g is None:
+                return None
+            return g if k == ka else -g
+
+        A, B = a, b
+        gA, gB = signed(a), signed(b)
+        best = b
+        best_g = abs(gB) if gB is not None else np.inf
+        if gA is not None and abs(gA) < best_g:
+            best, best_g = a, abs(gA)
+        last = None
+        width_tol = 1e-12 * max(abs(b.s - a.s), 1e-300) if kind != "stability_change" else 0.0
+        for it in range(s.max_locate_iter):
+            w = B.s - A.s
+            if w <= width_tol or best_g < s.locate_tol:
+                break
+            if kind == "stability_change" and w <= 1e-6 * abs(b.s - a.s):
+                break
+            mid = 0.5 * (A.s + B.s)
+            if gA is None or gB is None or gA == gB or it % 4 == 3:
+                snew = mid
+            else:
+                snew = (A.s * gB - B.s * gA) / (gB - gA)
+                lo, hi = A.s + 1e-3 * w, B.s - 1e-3 * w
+                snew = min(max(snew, lo), hi)
+            P = self.substep(base, snew)
+            if P is None and snew != mid:
+                P = self.substep(base, mid)
+            if P is None:
+                break
+            kP, gP = self._test(kind, P)
+            gPs = None if gP is None else (gP if kP == ka else -gP)
+            if kP == ka:
+                A, gA = P, gPs
+                if last == "A" and gB is not None:
+                    gB = 0.5 * gB
+                last = "A"
+            else:
+                B, gB = P, gPs
+                if last == "B" and gA is not None:
+                    gA = 0.5 * gA
+                last = "B"
+            if gP is not None and gP < best_g:
+                best, best_g = P, gP
+            elif gP is None and kind == "stability_change":
+                best = B
+        if kind == "stability_change":
+            best = B
+        if kind == "torus":
+            nt = best.mu[1:]
+            cx = nt.imag != 0
+            if not np.any(cx) or np.min(np.abs(np.abs(nt[cx]) - 1.0)) > 1e-3:
+                kind = "stability_change"
+        return (kind, best, a, b)
+
+    # ---------------------------------------------------------------- output
+    def special_point(self, kind, pt: _Pt, a: _Pt, b: _Pt, index: int) -> SpecialPoint:
+        c = self.coll
+        mesh_save = c.mesh.copy()
+        c.set_mesh(pt.mesh)
+        U, T, p = c.split(pt.X)
+        summ = _summary(c, U, T, p, self.s.profile_points)
+        c.set_mesh(mesh_save)
+        nt = pt.mu[1:]
+        data = {
+            "period": T,
+            "multipliers": pt.mu.copy(),
+            "n_unstable_before": int(a.nu),
+            "n_unstable_after": int(b.nu),
+            "amplitude": summ["amplitude"],
+            "state_max": summ["state_max"],
+            "state_min": summ["state_min"],
+            "profile": summ["profile"],
+        }
+        real = nt.imag == 0
+        if kind == "fold_cycle":
+            data["dp_ds"] = float(pt.tau[c.ip])
+        if kind in ("fold_cycle", "bp_cycle") and np.any(real):
+            data["multiplier"] = complex(nt[real][np.argmin(np.abs(nt[real] - 1))])
+        elif kind == "period_doubling" and np.any(real):
+            data["multiplier"] = complex(nt[real][np.argmin(np.abs(nt[real] + 1))])
+        elif kind == "torus" and np.any(~real):
+            cx = nt[~real]
+            mu = cx[np.argmin(np.abs(np.abs(cx) - 1))]
+            data["multiplier"] = complex(mu.real, abs(mu.imag))
+            data["rotation_angle"] = float(abs(np.angle(mu)))
+        return SpecialPoint(kind=kind, index=index, state=U[0].copy(), parameter=p, data=data)
+
+
+def _refined_extreme(t: np.ndarray, y: np.ndarray) -> float:
+    """Maximum of a periodic sampled function, refined by a parabola through 3 samples."""
+    k = int(np.argmax(y))
+    M = len(y)
+    km, kp = (k - 1) % M, (k + 1) % M
+    x0 = t[km] - t[k] - (1.0 if km > k else 0.0)
+    x2 = t[kp] - t[k] + (1.0 if kp < k else 0.0)
+    d0, d2 = y[km] - y[k], y[kp] - y[k]
+    det = x0 * x2 * (x2 - x0)
+    if det == 0:
+        return float(y[k])
+    c2 = (d0 * x2 - d2 * x0) / det
+    c1 = (d2 * x0 * x0 - d0 * x2 * x2) / det
+    if c2 >= 0:
+        return float(y[k])
+    xs = -c1 / (2 * c2)
+    if not (x0 <= xs <= x2):
+        return float(y[k])
+    return float(y[k] - c1 * c1 / (4 * c2))
+
+
+def _summary(c: Collocation, U: np.ndarray, T: float, p: float, n_profile: int) -> dict:
+    t, vals = c.dense_samples(U, 4 * c.m)
+    mean = c.mean(U)
+    smax = np.array([_refined_extreme(t, vals[:, i]) for i in range(c.n)])
+    smin = np.array([-_refined_extreme(t, -vals[:, i]) for i in range(c.n)])
+    r = np.sqrt(np.sum((vals - mean) ** 2, axis=1))
+    amp = _refined_extreme(t, r)
+    profile = c.evaluate(U, np.linspace(0.0, 1.0, n_profile))
+    profile[-1] = U[-1]
+    return {"state_max": smax, "state_min": smin, "amplitude": amp, "mean": mean,
+            "profile": profile}
+
+
+def _branch_from(
+    eng: _Engine, pts: list[_Pt], specials: list[SpecialPoint], stop: str,
+    state_names: Sequence[str], parameter_name: str, label: str,
+) -> Branch:
+    c = eng.coll
+    n = eng.n
+    N = len(pts)
+    mp = eng.s.profile_points
+    states = np.zeros((N, n))
+    par = np.zeros(N)
+    eig = np.zeros((N, n), complex)
+    nu = np.zeros(N, int)
+    extra = {
+        "period": np.zeros(N),
+        "amplitude": np.zeros(N),
+        "state_max": np.zeros((N, n)),
+        "state_min": np.zeros((N, n)),
+        "mean": np.zeros((N, n)),
+        "profiles": np.zeros((N, mp, n)),
+        "trivial_multiplier_error": np.zeros(N),
+        "floquet_defect": np.zeros(N),
+        "mesh": np.zeros((N, c.N + 1)),
+    }
+    mesh_save = c.mesh.copy()
+    for i, pt in enumerate(pts):
+        c.set_mesh(pt.mesh)
+        U, T, p = c.split(pt.X)
+        sm = _summary(c, U, T, p, mp)
+        states[i] = U[0]
+        par[i] = p
+        eig[i] = pt.mu
+        nu[i] = pt.nu
+        extra["period"][i] = T
+        extra["amplitude"][i] = sm["amplitude"]
+        extra["state_max"][i] = sm["state_max"]
+        extra["state_min"][i] = sm["state_min"]
+        extra["mean"][i] = sm["mean"]
+        extra["profiles"][i] = sm["profile"]
+        extra["trivial_multiplier_error"][i] = abs(pt.mu[0] - 1.0)
+        extra["floquet_defect"][i] = pt.defect
+        extra["mesh"][i] = pt.mesh
+    c.set_mesh(mesh_save)
+    return Branch(
+        kind="periodic",
+        state_names=tuple(state_names),
+        parameter_name=parameter_name,
+        states=states,
+        parameter=par,
+        eigenvalues=eig,
+        n_unstable=nu,
+        special_points=specials,
+        stop_reason=stop,
+        extra=extra,
+        label=label,
+    )
+
+
+def _run(
+    eng: _Engine, first: _Pt, progress: ProgressFn | None, state_names, parameter_name, label,
+) -> Branch:
+    s = eng.s
+    c = eng.coll
+    pts: list[_Pt] = [first]
+    specials: list[SpecialPoint] = []
+    stop = ""
+    ds = s.ds
+    since_remesh = 0
+    last_failure = ""
+    last_failure_reason = ""
+    try:
+        if progress is not None:
+            progress(0, float(first.X[c.ip]), float(first.X[c.iT]), first.nu)
+        if first.X[c.iT] > s.period_max:
+            stop = (f"period blow-up: approaching a homoclinic orbit (period "
+                    f"{first.X[c.iT]:.6g} > period_max {s.period_max:.6g})")
+        while not stop:
+            if len(pts) >= s.max_points:
+                stop = "max_points"
+                break
+            base = pts[-1]
+            base.s = 0.0
+            try:
+                new = eng.step(base, ds)
+            except NewtonFailure as exc:
+                last_failure = str(exc)
+                last_failure_reason = exc.reason
+                ds *= 0.5
+                if ds < s.ds_min:
+                    where = f"p={base.X[c.ip]:.8g}, period={base.X[c.iT]:.6g}"
+                    if last_failure_reason == "nan":
+                        stop = f"NaN from f near {where} (step size below minimum): {last_failure}"
+                    else:
+                        stop = (f"step size below minimum ({s.ds_min:g}) at {where}: "
+                                f"Newton diverged: {last_failure}")
+                    break
+                continue
+            p_new = new.X[c.ip]
+            hit = None
+            if p_new > s.p_max:
+                hit = s.p_max
+            elif p_new < s.p_min:
+                hit = s.p_min
+            if hit is not None:
+                landed = eng.land_on_parameter(base, new, hit)
+                stop = f"parameter bound {parameter_name}={hit:.8g} reached"
+                if landed is None:
+                    break
+                new = landed
+            if s.detect_special_points:
+                for kind, pt, a, b in eng.detect(base, base, new, new.s):
+                    specials.append(eng.special_point(kind, pt, a, b, len(pts) - 1))
+            new.s = 0.0
+            pts.append(new)
+            if progress is not None:
+                progress(len(pts) - 1, float(new.X[c.ip]), float(new.X[c.iT]), new.nu)
+            if stop:
+                break
+            if new.X[c.iT] > s.period_max:
+                stop = (f"period blow-up: approaching a homoclinic orbit (period "
+                        f"{new.X[c.iT]:.6g} > period_max {s.period_max:.6g})")
+                break
+            if new.iters <= s.fast_newton:
+                ds = min(ds * s.step_grow, s.ds_max)
+            elif new.iters >= s.slow_newton:
+                ds = max(ds * s.step_shrink, s.ds_min)
+            since_remesh += 1
+            if s.adapt_every and since_remesh >= s.adapt_every:
+                since_remesh = 0
+                pts[-1] = eng.remesh(new)
+    except KeyboardInterrupt:
+        stop = "interrupted"
+    return _branch_from(eng, pts, specials, stop, state_names, parameter_name, label)
+
+
+def _empty_branch(n, stop, state_names, parameter_name, label, ntst, mp) -> Branch:
+    return Branch(
+        kind="periodic", state_names=tuple(state_names), parameter_name=parameter_name,
+        states=np.zeros((0, n)), parameter=np.zeros(0), eigenvalues=np.zeros((0, n), complex),
+        n_unstable=np.zeros(0, int), special_points=[], stop_reason=stop,
+        extra={"period": np.zeros(0), "amplitude": np.zeros(0),
+               "state_max": np.zeros((0, n)), "state_min": np.zeros((0, n)),
+               "mean": np.zeros((0, n)), "profiles": np.zeros((0, mp, n)),
+               "trivial_multiplier_error": np.zeros(0), "floquet_defect": np.zeros(0),
+               "mesh": np.zeros((0, ntst + 1))},
+        label=label,
+    )
+
+
+def _hopf_eigenpair(A: np.ndarray, data: dict) -> tuple[float, np.ndarray]:
+    """omega > 0 and q with A q = i omega q, from the Hopf data, checked against A."""
+    omega = data.get("omega")
+    q = data.get("eigenvector")
+    scale = np.linalg.norm(A) + 1.0
+    if omega is not None and q is not None:
+        omega = abs(float(omega))
+        q = np.asarray(q, complex).ravel()
+        if q.shape == (A.shape[0],) and np.linalg.norm(q) > 0:
+            qn = q / np.linalg.norm(q)
+            rp = np.linalg.norm(A @ qn - 1j * omega * qn) / scale
+            rm = np.linalg.norm(A @ qn + 1j * omega * qn) / scale
+            if min(rp, rm) < 1e-3:
+                return omega, (q if rp <= rm else np.conj(q))
+    lam, vec = np.linalg.eig(A)
+    if omega is not None and abs(float(omega)) > 0:
+        k = int(np.argmin(np.abs(lam - 1j * abs(float(omega)))))
+    else:
+        cand = np.where(lam.imag > 0)[0]
+        if len(cand) == 0:
+            raise ValueError("Hopf point: the Jacobian has no complex eigenvalue pair")
+        k = int(cand[np.argmin(np.abs(lam[cand].real))])
+    q = vec[:, k]
+    w = float(lam[k].imag)
+    if w < 0:
+        q, w = np.conj(q), -w
+    if w == 0:
+        raise ValueError("Hopf point: no eigenvalue pair +-i omega found")
+    return w, q
+
+
+def continue_periodic_from_hopf(
+    f: Callable,
+    hopf: SpecialPoint,
+    settings: PeriodicSettings | None = None,
+    jacobian: Callable | None = None,
+    direction: int = +1,
+    progress: ProgressFn | None = None,
+    state_names: Sequence[str] = (),
+    parameter_name: str = "p",
+) -> Branch:
+    """Continue the branch of periodic orbits born at a Hopf point.
+
+    f(x, p): vectorised model, x (..., n), p (...) or scalar -> (..., n), units of the problem.
+    hopf: SpecialPoint(kind="hopf", state=x_h, parameter=p_h, data={"omega": w (rad per time
+        unit of f), "eigenvector": q with A q = i w q, ...}); a missing or inconsistent
+        eigenvector (or omega) is recomputed from the Jacobian at the Hopf point.
+    settings: PeriodicSettings (defaults if None).
+    jacobian: optional jacobian(x, p) -> (A (n, n), df/dp (n,)) at one point; otherwise central
+        finite differences, batched over the whole mesh.
+    direction: +1 or -1, the sign of the initial perturbation x_h + a * direction * Re(q e^{2 pi i t}).
+        Both signs give the same branch (orbits shifted by half a period): the side of the
+        Hopf point on which the orbits exist is not guessed but solved for - the first orbit is
+        corrected with its amplitude fixed and parameter and period free (first Lyapunov
+        coefficient not needed).
+    progress: optional callable(index, p, period, n_unstable) after every accepted orbit.
+
+    Returns a Branch(kind="periodic"), see :func:`continue_periodic` for its content.
+    The first orbit has amplitude ``settings.initial_amplitude``; the degenerate orbit at the
+    Hopf point itself is not included.
+    """
+    s = settings or PeriodicSettings()
+    if direction not in (1, -1):
+        raise ValueError("direction must be +1 or -1")
+    x_h = np.asarray(hopf.state, float).ravel()
+    p_h = float(hopf.parameter)
+    n = x_h.size
+    label = f"periodic orbits from Hopf at {parameter_name}={p_h:.8g}"
+    eng = _Engine(f, n, s, jacobian)
+    c = eng.coll
+    try:
+        A, _ = c.jacobian_at(x_h, p_h)
+        if not np.all(np.isfinite(A)):
+            return _empty_branch(n, f"NaN from f at the Hopf point {parameter_name}={p_h:.8g}",
+                                 state_names, parameter_name, label, s.ntst, s.profile_points)
+        omega, q = _hopf_eigenpair(A, dict(hopf.data or {}))
+        q = q / q[np.argmax(np.abs(q))]
+        T0 = 2.0 * np.pi / omega
+        amp = s.initial_amplitude
+        first = None
+        failure = ""
+        for attempt in range(4):
+            phi = direction * np.real(q[None, :] * np.exp(2j * np.pi * c.node_times)[:, None])
+            U0 = x_h[None, :] + amp * phi
+            X0 = c.pack(U0, T0, p_h)
+            row = np.zeros(c.n_unknowns)
+            row[: c.iT] = c.gram(phi).ravel()
+            c0 = float(row @ X0)
+            try:
+                X, lin, it = c.newton(X0, c.phase_vector(U0), row, c0, s.newton_tol,
+                                      max(s.newton_max_iter, 15))
+                first = eng.analyze(X, lin, iters=it)
+                # the multiplier born at +1 is O(amplitude^2) away from 1: classify the
+                # first orbit by the sign of |mu| - 1 (no tolerance band)
+                eng.classify_stability(first, tol=0.0)
+                break
+            except NewtonFailure as exc:
+                failure = str(exc)
+                amp *= 0.25
+        if first is None:
+            return _empty_branch(
+                n, f"Newton diverged at the start from the Hopf point: {failure}",
+                state_names, parameter_name, label, s.ntst, s.profile_points)
+        if not (s.p_min <= first.X[c.ip] <= s.p_max):
+            return _empty_branch(n, "parameter bound: first orbit outside the bounds",
+                                 state_names, parameter_name, label, s.ntst, s.profile_points)
+    except KeyboardInterrupt:
+        return _empty_branch(n, "interrupted", state_names, parameter_name, label, s.ntst,
+                             s.profile_points)
+    return _run(eng, first, progress, state_names, parameter_name, label)
+
+
+def continue_periodic(
+    f: Callable,
+    orbit_guess: np.ndarray,
+    period: float,
+    p: float,
+    settings: PeriodicSettings | None = None,
+    jacobian: Callable | None = None,
+    direction: int = +1,
+    progress: ProgressFn | None = None,
+    state_names: Sequence[str] = (),
+    parameter_name: str = "p",
+    times: np.ndarray | None = None,
+) -> Branch:
+    """Continue a branch of periodic orbits from an approximate orbit (e.g. a time simulation).
+
+    orbit_guess: (M, n) states sampled over one period (units of the problem).
+    period: approximate period, time unit of f.
+    p: parameter value of the orbit (kept fixed while the guess is corrected).
+    times: optional (M,) sample times from the first sample (time unit of f, 0 <= t <= period);
+        default: uniform samples t_i = i * period / M, or i * period / (M - 1) when the last
+        sample repeats the first.
+    direction: +1 continues towards increasing p first, -1 towards decreasing p.
+    Other arguments as in :func:`continue_periodic_from_hopf`.
+
+    Returns a Branch(kind="periodic") with
+        states (N, n): the orbit at phase 0 (phase fixed by the integral phase condition);
+        parameter (N,); eigenvalues (N, n) complex Floquet multipliers, [:, 0] the trivial one
+            (identified by its eigenvector, the flow direction), then by decreasing modulus;
+        n_unstable (N,): multipliers with |mu| > 1 + stability_tol, trivial one excluded;
+        extra: "period" (N,) (time unit of f); "amplitude" (N,) = max over the orbit of the
+            2-norm |x(t) - mean| (mean = time average of the orbit), units of the problem;
+            "state_max", "state_min", "mean" (N, n); "profiles" (N, profile_points, n) at
+            phases linspace(0, 1, profile_points); "trivial_multiplier_error" |mu_0 - 1| and
+            "floquet_defect" (accuracy indicators); "mesh" (N, NTST+1) the mesh of each orbit;
+        special_points: "fold_cycle", "period_doubling", "torus", "bp_cycle",
+            "stability_change", index = index of the branch point before, state = orbit at
+            phase 0, data with "period", "multipliers", "multiplier" (the critical one),
+            "profile", "amplitude", "n_unstable_before"/"_after";
+        stop_reason: "max_points", "parameter bound ...", "period blow-up: approaching a
+            homoclinic orbit ...", "step size below minimum ...", "NaN from f ...",
+            "Newton diverged at the start ...", or "interrupted" (KeyboardInterrupt: the
+            points computed so far are returned).
+    """
+    s = settings or PeriodicSettings()
+    if direction not in (1, -1):
+        raise ValueError("direction must be +1 or -1")
+    guess = np.asarray(orbit_guess, float)
+    if guess.ndim != 2 or guess.shape[0] < 4:
+        raise ValueError("orbit_guess must have shape (M, n) with M >= 4")
+    M, n = guess.shape
+    if not (np.isfinite(period) and period > 0):
+        raise ValueError("period must be positive")
+    if times is None:
+        closed = np.allclose(guess[0], guess[-1], rtol=1e-9, atol=1e-12)
+        phases = np.arange(M) / (M - 1 if closed else M)
+    else:
+        phases = np.asarray(times, float).ravel() / period
+        if phases.shape != (M,) or np.any(np.diff(phases) <= 0) or phases[0] != 0.0:
+            raise ValueError("times must be increasing from 0, one per sample")
+        if phases[-1] > 1.0 + 1e-9:
+            raise ValueError("times must not exceed the period")
+        phases = np.minimum(phases, 1.0)
+    label = f"periodic orbits from an orbit at {parameter_name}={float(p):.8g}"
+    eng = _Engine(f, n, s, jacobian)
+    c = eng.coll
+    row = np.zeros(c.n_unknowns)
+    row[c.ip] = 1.0
+    try:
+        U0 = nodes_from_samples(guess, phases, c.node_times)
+        X0 = c.pack(U0, float(period), float(p))
+        try:
+            X, lin, it = c.newton(X0, c.phase_vector(U0), row, float(p), s.newton_tol,
+                                  max(s.newton_max_iter, 20))
+            if s.adapt_every:
+                U, T, pp = c.split(X)
+                new_mesh = c.adapted_mesh(U, floor=s.mesh_floor)
+                U1, _ = c.remeshed(U, new_mesh)
+                c.set_mesh(new_mesh)
+                X, lin, it = c.newton(c.pack(U1, T, pp), c.phase_vector(U1), row, float(p),
+                                      s.newton_tol, max(s.newton_max_iter, 20))
+        except NewtonFailure as exc:
+            return _empty_branch(n, f"Newton diverged at the start (initial orbit): {exc}",
+                                 state_names, parameter_name, label, s.ntst, s.profile_points)
+        first = eng.analyze(X, lin, iters=it)
+        first.tau = direction * first.tau
+    except KeyboardInterrupt:
+        return _empty_branch(n, "interrupted", state_names, parameter_name, label, s.ntst,
+                             s.profile_points)
+    return _run(eng, first, progress, state_names, parameter_name, label)
