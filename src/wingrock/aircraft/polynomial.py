@@ -121,9 +121,16 @@ class FitSet:
         self.fits = list(fits)
         self.names = [f.name for f in self.fits]
         segments = [(i, seg) for i, f in enumerate(self.fits) for seg in f.segments]
-        self._shifts = np.array(sorted({seg.shift for _, seg in segments}))
-        self._degree = max(len(c) for _, seg in segments for _, c in seg.groups)
-        monomials = sorted({m for _, seg in segments for m, _ in seg.groups if m})
+        # groups: (segment index, shift, coefficients, monomial); unshifted ones first, since
+        # they share one power table and one matrix product, shifted ones (few) use Horner
+        groups = [(k, seg.shift, c, m) for k, (_, seg) in enumerate(segments)
+                  for m, c in seg.groups]
+        # unshifted groups first (one power table, one matrix product), shifted ones (few) by
+        # Horner; within each, a segment's groups are contiguous so one reduceat sums them
+        groups.sort(key=lambda g: (g[1] != 0.0, g[0]))
+        self._n_plain = sum(1 for g in groups if g[1] == 0.0)
+        self._degree = max(len(g[2]) for g in groups)
+        monomials = sorted({g[3] for g in groups if g[3]})
         self._variables = sorted({v for m in monomials for v, _ in m})
         self._max_power = max((pw for m in monomials for _, pw in m), default=0)
         # exponents of each monomial by variable; the empty monomial (1) is row 0
@@ -132,30 +139,29 @@ class FitSet:
             for v, pw in m:
                 self._mono_exp[r, self._variables.index(v)] = pw
         mono_row = {m: r for r, m in enumerate(monomials, start=1)}
-        n_groups = sum(len(seg.groups) for _, seg in segments)
-        n_table = self._degree * len(self._shifts)
-        self._coef = np.zeros((n_groups, n_table))
-        self._group_mono = np.zeros(n_groups, int)
-        self._seg_sum = np.zeros((len(segments), n_groups))
-        g = 0
-        for k, (_, seg) in enumerate(segments):
-            col0 = int(np.searchsorted(self._shifts, seg.shift))
-            for m, c in seg.groups:
-                # table row for power j of shift index s is j * n_shifts + s
-                self._coef[g, np.arange(len(c)) * len(self._shifts) + col0] = c
-                self._group_mono[g] = mono_row.get(m, 0)
-                self._seg_sum[k, g] = 1.0
-                g += 1
-        self._fit_of_segment = np.zeros((len(self.fits), len(segments)))
-        bounds = []
-        for k, (i, seg) in enumerate(segments):
-            self._fit_of_segment[i, k] = 1.0
-            bounds.append(_disjoint_bounds(seg, self.fits[i].segments))
+        self._coef = np.zeros((len(groups), self._degree))
+        for j, g in enumerate(groups):
+            self._coef[j, : len(g[2])] = g[2]
+        self._shift = np.array([g[1] for g in groups])[self._n_plain:, None]
+        self._group_mono = np.array([mono_row.get(g[3], 0) for g in groups])
+        seg_of_group = [g[0] for g in groups]
+        self._group_starts = np.array([j for j in range(len(groups))
+                                       if j == 0 or seg_of_group[j] != seg_of_group[j - 1]])
+        seg_order = [seg_of_group[j] for j in self._group_starts]  # segment of each sum row
+        # reorder the segment sums so that each fit's segments are contiguous
+        fit_of = [segments[k][0] for k in seg_order]
+        self._seg_perm = np.argsort(fit_of, kind="stable")
+        ordered = [seg_order[j] for j in self._seg_perm]
+        self._fit_starts = np.array([j for j in range(len(ordered))
+                                     if j == 0 or segments[ordered[j]][0] !=
+                                     segments[ordered[j - 1]][0]])
+        bounds = [_disjoint_bounds(segments[k][1], self.fits[segments[k][0]].segments)
+                  for k in ordered]
         self._lo, self._hi, self._lo_inc, self._hi_inc = (np.array(b)[:, None]
                                                          for b in zip(*bounds))
         self._lo = self._lo.astype(float)
         self._hi = self._hi.astype(float)
-        self._single = all(len(f.segments) == 1 for f in self.fits)
+        self._single = len(ordered) == len(self.fits)
 
     def evaluate(self, principal: np.ndarray, alpha: np.ndarray,
                  others: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
@@ -169,27 +175,36 @@ class FitSet:
         """Values as one (n_fits, N) array, N the flattened batch size."""
         x = np.ravel(principal)
         dtype = np.result_type(x, *(others[v] for v in self._variables), float)
-        s = x[None, :] - self._shifts[:, None]  # (n_shifts, N)
-        table = np.empty((self._degree, len(self._shifts), x.size), dtype=dtype)
+        table = np.empty((self._degree, x.size), dtype=dtype)
         table[0] = 1.0
         for j in range(1, self._degree):
-            np.multiply(table[j - 1], s, out=table[j])
-        groups = self._coef @ table.reshape(-1, x.size)  # (n_groups, N)
+            np.multiply(table[j - 1], x, out=table[j])
+        groups = np.empty((len(self._coef), x.size), dtype=dtype)
+        np.matmul(self._coef[: self._n_plain], table, out=groups[: self._n_plain])
+        if self._n_plain < len(self._coef):
+            shifted = x[None, :] - self._shift
+            c = self._coef[self._n_plain:]
+            acc = np.broadcast_to(c[:, -1:], shifted.shape).astype(dtype)
+            for j in range(self._degree - 2, -1, -1):
+                acc = acc * shifted + c[:, j: j + 1]
+            groups[self._n_plain:] = acc
         if self._variables:
             var = np.stack([np.ravel(others[v]) for v in self._variables])  # (n_vars, N)
             pw = np.empty((self._max_power + 1,) + var.shape, dtype=var.dtype)
             pw[0] = 1.0
             for j in range(1, self._max_power + 1):
                 np.multiply(pw[j - 1], var, out=pw[j])
-            mono = pw[self._mono_exp, np.arange(var.shape[0])].prod(axis=1)  # (n_mono+1, N)
-            groups = groups * mono[self._group_mono]
-        seg_values = self._seg_sum @ groups  # (n_segments, N)
+            mono = pw[self._mono_exp[:, 0], 0]
+            for v in range(1, var.shape[0]):
+                mono = mono * pw[self._mono_exp[:, v], v]
+            groups *= mono[self._group_mono]
+        seg_values = np.add.reduceat(groups, self._group_starts, axis=0)[self._seg_perm]
         if self._single:
             return seg_values
         a = np.ravel(np.real(alpha))[None, :]
         inside = (np.where(self._lo_inc, a >= self._lo, a > self._lo)
                   & np.where(self._hi_inc, a <= self._hi, a < self._hi))
-        return self._fit_of_segment @ (inside * seg_values)
+        return np.add.reduceat(inside * seg_values, self._fit_starts, axis=0)
 
 
 def _disjoint_bounds(seg: Segment, all_segments) -> tuple[float, float, bool, bool]:

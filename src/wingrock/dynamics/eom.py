@@ -52,11 +52,26 @@ class EquationsOfMotion:
             (c[..., 4] + thrust_cx * par.thrust_arm_ft / par.cbar_ft)[..., None],
             c[..., 5:6]], axis=-1)
 
+    CHUNK = 4096  # states per pass: keeps the aerodynamic work arrays in cache
+
     def __call__(self, x, u) -> np.ndarray:
         x, u = np.asarray(x), np.asarray(u)
         if x.shape[-1] != N_STATES or u.shape[-1] != N_CONTROLS:
             raise ValueError(f"expected x (..., {N_STATES}) and u (..., {N_CONTROLS}), "
                              f"got {x.shape} and {u.shape}")
+        batch = np.broadcast_shapes(x.shape[:-1], u.shape[:-1])
+        n = int(np.prod(batch))
+        if n > self.CHUNK:
+            xf = np.broadcast_to(x, batch + x.shape[-1:]).reshape(n, N_STATES)
+            uf = np.broadcast_to(u, batch + u.shape[-1:]).reshape(n, N_CONTROLS)
+            out = np.empty((n, N_STATES), dtype=np.result_type(xf, uf, float))
+            for i in range(0, n, self.CHUNK):
+                out[i: i + self.CHUNK] = self._derivative(xf[i: i + self.CHUNK],
+                                                          uf[i: i + self.CHUNK])
+            return out.reshape(batch + (N_STATES,))
+        return self._derivative(x, u)
+
+    def _derivative(self, x, u) -> np.ndarray:
         par = self.par
         c = self.coefficients(x, u)
         alpha, beta, V, p, q, r, phi, theta = np.moveaxis(x, -1, 0)
