@@ -1,0 +1,31 @@
+"""Numerical continuation: equilibria (folds, branch points, Hopf points) and periodic orbits.
+
+Problem (what is continued), method (how) and branch (the result) are kept apart, as in
+AUTO-07p and BifurcationKit. Units are those of the problem throughout.
+"""
+
+from .branch import Branch, SpecialPoint
+from .equilibria import (
+    ContinuationError,
+    continue_both_ways,
+    continue_equilibria,
+    join_branches,
+    switch_branch,
+)
+from .lyapunov import first_lyapunov_coefficient, hopf_normal_form
+from .method import ContinuationSettings
+from .problem import EquilibriumProblem
+
+__all__ = [
+    "Branch",
+    "SpecialPoint",
+    "EquilibriumProblem",
+    "ContinuationSettings",
+    "ContinuationError",
+    "continue_equilibria",
+    "continue_both_ways",
+    "join_branches",
+    "switch_branch",
+    "first_lyapunov_coefficient",
+    "hopf_normal_form",
+]

@@ -1,0 +1,268 @@
+"""How a branch is followed: pseudo-arclength predictor-corrector with step-size control.
+
+All vectors here live in SCALED coordinates ``y = u / scale`` with ``u = (x, p)`` in R^(n+1)
+(``scale`` from :class:`ContinuationSettings`, default all ones), so arclength, step sizes
+and tolerances are measured in units of the problem divided by ``scale``. The pieces are
+small pure functions, with no hidden state:
+
+* :func:`tangent` -- unit tangent ``tau`` of the branch from the bordered system
+  ``[[J], [border^T]] tau = e_{n+1}`` (oriented so ``border . tau > 0``) and the test function
+  ``det [[J], [tau^T]]`` (changes sign at branch points), with ``J = [df/dx, df/dp]``;
+* :func:`correct` -- Newton's method on ``f(u) = 0`` plus one linear constraint
+  ``c . y = gamma`` (the pseudo-arclength hyperplane, or a fixed parameter/state value);
+* :func:`next_step` -- step-size adaptation.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import lapack
+
+from .problem import EquilibriumProblem
+
+__all__ = ["ContinuationSettings", "CorrectorFailure", "correct", "tangent", "next_step"]
+
+
+def _positive(name: str, value: float) -> float:
+    v = float(value)
+    if not (math.isfinite(v) and v > 0):
+        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+    return v
+
+
+@dataclass(frozen=True)
+class ContinuationSettings:
+    """Settings of the equilibrium continuation (all lengths in scaled units of the problem).
+
+    ds: initial step in (scaled) arclength; ds_min, ds_max: bounds on |ds|. A step that fails
+        is halved (``ds_shrink``); when it would go below ds_min the branch ends.
+    max_points: the branch ends after this many points (start point included).
+    p_min, p_max: the branch ends at the first point beyond these (that point is moved onto
+        the bound exactly).
+    x_min, x_max: optional per-state bounds (length n, +-inf allowed), same treatment.
+    scale: optional n+1 characteristic magnitudes (states, then parameter): continuation
+        works in ``u / scale``, so steps and tolerances are relative to these.
+    newton_tol: the corrector has converged when the (scaled) Newton update is below this.
+    newton_max_iter: maximum corrector iterations per step.
+    ds_grow: factor applied to |ds| after an easy step (<= easy_iterations Newton iterations).
+    ds_shrink: factor applied to |ds| after a failed or rejected step.
+    max_correction: a converged point farther than ``max_correction * |ds|`` from the
+        predictor is rejected (guards against jumping to another branch).
+    max_angle: maximum angle (rad) between consecutive tangents; larger turns are rejected.
+    max_eigenvalue_change: the next step is shortened so that no eigenvalue is predicted to
+        move by more than this fraction of the spectral radius in one step.
+    location_tol: special points are located to this (scaled) arclength, so the parameter is
+        within location_tol of the true value too.
+    location_max_iter: maximum root-finding iterations per special point.
+    detect_special_points: detect and locate folds, branch points and Hopf points
+        (False: only follow the branch and report eigenvalues / stability).
+    compute_lyapunov: evaluate the first Lyapunov coefficient at Hopf points.
+    """
+
+    ds: float = 0.01
+    ds_min: float = 1e-7
+    ds_max: float = 0.1
+    max_points: int = 1000
+    p_min: float = -math.inf
+    p_max: float = math.inf
+    x_min: Sequence[float] | None = None
+    x_max: Sequence[float] | None = None
+    scale: Sequence[float] | None = None
+    newton_tol: float = 1e-10
+    newton_max_iter: int = 10
+    easy_iterations: int = 3
+    ds_grow: float = 1.5
+    ds_shrink: float = 0.5
+    max_correction: float = 0.35
+    max_angle: float = 0.6
+    max_eigenvalue_change: float = 0.25
+    location_tol: float = 1e-9
+    location_max_iter: int = 60
+    detect_special_points: bool = True
+    compute_lyapunov: bool = True
+
+    def __post_init__(self) -> None:
+        ds = _positive("ds", self.ds)
+        ds_min = _positive("ds_min", self.ds_min)
+        ds_max = _positive("ds_max", self.ds_max)
+        if not ds_min <= ds_max:
+            raise ValueError(f"need ds_min <= ds_max, got ds_min={ds_min}, ds_max={ds_max}")
+        if not ds_min <= ds <= ds_max:
+            raise ValueError(f"need ds_min <= ds <= ds_max, got ds={ds} (ds_min={ds_min}, ds_max={ds_max})")
+        if int(self.max_points) != self.max_points or self.max_points < 1:
+            raise ValueError(f"max_points must be an integer >= 1, got {self.max_points!r}")
+        for name in ("p_min", "p_max"):
+            v = float(getattr(self, name))
+            if math.isnan(v):
+                raise ValueError(f"{name} must not be NaN")
+        if not float(self.p_min) < float(self.p_max):
+            raise ValueError(f"need p_min < p_max, got p_min={self.p_min}, p_max={self.p_max}")
+        for name in ("x_min", "x_max"):
+            v = getattr(self, name)
+            if v is not None:
+                a = np.asarray(v, dtype=float)
+                if a.ndim != 1 or np.any(np.isnan(a)):
+                    raise ValueError(f"{name} must be a 1-D sequence of numbers (+-inf allowed), got {v!r}")
+        if self.x_min is not None and self.x_max is not None:
+            lo, hi = np.asarray(self.x_min, float), np.asarray(self.x_max, float)
+            if lo.shape != hi.shape or np.any(lo >= hi):
+                raise ValueError(f"need x_min < x_max componentwise, got x_min={self.x_min}, x_max={self.x_max}")
+        if self.scale is not None:
+            s = np.asarray(self.scale, dtype=float)
+            if s.ndim != 1 or not np.all(np.isfinite(s)) or np.any(s <= 0):
+                raise ValueError(f"scale must be a 1-D sequence of n+1 finite numbers > 0, got {self.scale!r}")
+        _positive("newton_tol", self.newton_tol)
+        for name in ("newton_max_iter", "easy_iterations", "location_max_iter"):
+            v = getattr(self, name)
+            if int(v) != v or v < 1:
+                raise ValueError(f"{name} must be an integer >= 1, got {v!r}")
+        if not float(self.ds_grow) >= 1.0:
+            raise ValueError(f"ds_grow must be >= 1, got {self.ds_grow!r}")
+        if not 0.0 < float(self.ds_shrink) < 1.0:
+            raise ValueError(f"ds_shrink must be in (0, 1), got {self.ds_shrink!r}")
+        _positive("max_correction", self.max_correction)
+        a = _positive("max_angle", self.max_angle)
+        if a >= math.pi / 2:
+            raise ValueError(f"max_angle must be < pi/2 rad, got {self.max_angle!r}")
+        _positive("max_eigenvalue_change", self.max_eigenvalue_change)
+        _positive("location_tol", self.location_tol)
+
+    def scale_for(self, n: int) -> np.ndarray:
+        """The (n+1,) scale vector for a problem with n states (checks its length)."""
+        if self.scale is None:
+            return np.ones(n + 1)
+        s = np.asarray(self.scale, dtype=float)
+        if s.shape != (n + 1,):
+            raise ValueError(f"scale must have n+1 = {n + 1} entries (states then parameter), got {s.size}")
+        return s
+
+    def bounds_for(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """(x_min (n,), x_max (n,)) with -inf/+inf where unbounded (checks lengths)."""
+        lo = np.full(n, -np.inf) if self.x_min is None else np.asarray(self.x_min, float)
+        hi = np.full(n, np.inf) if self.x_max is None else np.asarray(self.x_max, float)
+        for name, v in (("x_min", lo), ("x_max", hi)):
+            if v.shape != (n,):
+                raise ValueError(f"{name} must have n = {n} entries, got {v.size}")
+        return lo, hi
+
+
+class CorrectorFailure(Exception):
+    """The corrector did not produce an acceptable point; ``reason`` says why."""
+
+    def __init__(self, reason: str):
+        super().__init__(reason)
+        self.reason = reason
+
+
+# ---------------------------------------------------------------------------- linear algebra
+def lu_solve_det(M: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, float]:
+    """Solve M z = rhs and return (z, det M); raises CorrectorFailure if M is singular."""
+    lu, piv, info = lapack.dgetrf(M)
+    if info > 0:
+        raise CorrectorFailure("singular Jacobian (augmented matrix is exactly singular)")
+    z, info2 = lapack.dgetrs(lu, piv, rhs)
+    d = np.diag(lu)
+    det = float(np.prod(d))
+    if np.count_nonzero(piv != np.arange(piv.size)) % 2:
+        det = -det
+    if not np.all(np.isfinite(z)):
+        raise CorrectorFailure("singular Jacobian (non-finite solution of the augmented system)")
+    return z, det
+
+
+def scaled_jacobian(A: np.ndarray, fp: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """J_y = [A, fp] diag(s): the n x (n+1) Jacobian with respect to scaled y = u / s."""
+    n = A.shape[0]
+    J = np.empty((n, n + 1))
+    J[:, :n] = A * s[:n]
+    J[:, n] = fp * s[n]
+    return J
+
+
+def tangent(J: np.ndarray, border: np.ndarray) -> tuple[np.ndarray, float]:
+    """Unit tangent and branch-point test function from the scaled Jacobian J (n x (n+1)).
+
+    Solves ``[[J], [border^T]] t = e_{n+1}``; returns ``tau = t / |t|`` (so ``border . tau > 0``)
+    and ``det [[J], [tau^T]] = det [[J], [border^T]] * |t|`` (matrix determinant lemma), which
+    is zero exactly where J is rank deficient (branch points) but not at folds.
+    """
+    m = J.shape[1]
+    M = np.empty((m, m))
+    M[:-1] = J
+    M[-1] = border
+    rhs = np.zeros(m)
+    rhs[-1] = 1.0
+    t, det = lu_solve_det(M, rhs)
+    nt = float(np.linalg.norm(t))
+    return t / nt, det * nt
+
+
+# ---------------------------------------------------------------------------- corrector
+@dataclass
+class Corrected:
+    """A converged corrector result (scaled y, and A, fp at the last Newton iterate)."""
+
+    y: np.ndarray
+    A: np.ndarray
+    fp: np.ndarray
+    iterations: int
+
+
+def correct(problem: EquilibriumProblem, y0: np.ndarray, c: np.ndarray, gamma: float,
+            s: np.ndarray, settings: ContinuationSettings) -> Corrected:
+    """Newton on ``[f(s*y); c.y - gamma] = 0`` from the scaled guess y0.
+
+    Converged when the scaled update is below ``settings.newton_tol`` (the Jacobian of the
+    last iterate is returned, it differs from the one at the solution by O(newton_tol)).
+    Raises CorrectorFailure (non-finite f, singular matrix, divergence, too many iterations).
+    """
+    n = problem.n
+    y = np.array(y0, dtype=float)
+    m = n + 1
+    M = np.empty((m, m))
+    M[-1] = c
+    G = np.empty(m)
+    prev = math.inf
+    tol = settings.newton_tol
+    for it in range(1, settings.newton_max_iter + 1):
+        u = y * s
+        F, A, fp = problem.residual_and_jacobian(u[:n], u[n])
+        M[:n, :n] = A * s[:n]
+        M[:n, n] = fp * s[n]
+        G[:n] = F
+        G[n] = c @ y - gamma
+        try:
+            dy = np.linalg.solve(M, G)
+        except np.linalg.LinAlgError:
+            if not (np.isfinite(M).all() and np.isfinite(G).all()):
+                raise CorrectorFailure(f"f returned non-finite values at p={u[n]:.10g}") from None
+            raise CorrectorFailure(f"singular Jacobian at p={u[n]:.10g} (augmented matrix singular)") from None
+        nd = float(np.max(np.abs(dy)))
+        if not math.isfinite(nd):
+            if not (np.isfinite(M).all() and np.isfinite(G).all()):
+                raise CorrectorFailure(f"f returned non-finite values at p={u[n]:.10g}")
+            raise CorrectorFailure(f"singular Jacobian at p={u[n]:.10g} (non-finite Newton update)")
+        y = y - dy
+        # converged: update below tol, or (quadratic convergence) the next one predicted to be
+        if nd <= tol or (it >= 2 and nd < prev and nd * (nd / prev) ** 2 <= 0.1 * tol):
+            return Corrected(y, A, fp, it)
+        if it >= 3 and nd > prev:
+            raise CorrectorFailure(f"Newton diverged at p={u[n]:.10g} (update grew to {nd:.3g})")
+        prev = nd
+    raise CorrectorFailure(f"Newton did not converge in {settings.newton_max_iter} iterations "
+                           f"at p={y[n] * s[n]:.10g} (last update {nd:.3g})")
+
+
+def next_step(ds: float, iterations: int, settings: ContinuationSettings) -> float:
+    """Step after a successful step: grow |ds| by ds_grow if the corrector needed at most
+    ``easy_iterations`` iterations, shrink it if it needed more than twice that; cap at ds_max."""
+    a = abs(ds)
+    if iterations <= settings.easy_iterations:
+        a *= settings.ds_grow
+    elif iterations > 2 * settings.easy_iterations:
+        a *= settings.ds_shrink
+    return math.copysign(min(max(a, settings.ds_min), settings.ds_max), ds)
