@@ -45,6 +45,17 @@ class SpecialPoint:
             "data": _jsonable(self.data),
         }
 
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "SpecialPoint":
+        """Inverse of :meth:`to_dict` (lists of numbers come back as arrays, complex too)."""
+        return cls(
+            kind=str(d["kind"]),
+            index=int(d["index"]),
+            state=np.asarray(d["state"], dtype=float),
+            parameter=float(d["parameter"]),
+            data={k: _from_jsonable(v) for k, v in d.get("data", {}).items()},
+        )
+
 
 @dataclass
 class Branch:
@@ -104,6 +115,57 @@ class Branch:
     def write_json(self, path: str | Path) -> None:
         Path(path).write_text(json.dumps(self.to_dict(), indent=1))
 
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "Branch":
+        """Inverse of :meth:`to_dict`."""
+        names = tuple(d["state_names"])
+        n = len(names)
+        par = np.asarray(d["parameter"], dtype=float).reshape(-1)
+        N = par.size
+        states = np.asarray(d["states"], dtype=float).reshape(N, n)
+        er = np.asarray(d["eigenvalues_real"], dtype=float)
+        ei = np.asarray(d["eigenvalues_imag"], dtype=float)
+        eig = (er + 1j * ei).reshape(N, -1) if N else np.empty((0, n), dtype=complex)
+        return cls(
+            kind=str(d["kind"]),
+            state_names=names,
+            parameter_name=str(d["parameter_name"]),
+            states=states,
+            parameter=par,
+            eigenvalues=eig,
+            n_unstable=np.asarray(d["n_unstable"], dtype=int).reshape(N),
+            special_points=[SpecialPoint.from_dict(sp) for sp in d.get("special_points", [])],
+            stop_reason=str(d.get("stop_reason", "")),
+            extra={k: np.asarray(v) for k, v in d.get("extra", {}).items()},
+            label=str(d.get("label", "")),
+        )
+
+    @classmethod
+    def read_json(cls, path: str | Path) -> "Branch":
+        """Read a branch written by :meth:`write_json`."""
+        return cls.from_dict(json.loads(Path(path).read_text()))
+
+    @classmethod
+    def read_csv(cls, path: str | Path, kind: str = "equilibrium") -> "Branch":
+        """Read a branch written by :meth:`write_csv`: parameter, states, n_unstable and the
+        scalar extra columns. The CSV has no eigenvalues or special points: eigenvalues come
+        back as an (N, 0) array and special_points empty."""
+        with open(path, newline="") as fh:
+            rows = list(csv.reader(fh))
+        header = rows[0]
+        k = header.index("n_unstable")
+        data = np.array([[float(v) for v in r] for r in rows[1:]]).reshape(len(rows) - 1, len(header))
+        return cls(
+            kind=kind,
+            state_names=tuple(header[1:k]),
+            parameter_name=header[0],
+            states=data[:, 1:k].copy(),
+            parameter=data[:, 0].copy(),
+            eigenvalues=np.empty((data.shape[0], 0), dtype=complex),
+            n_unstable=data[:, k].astype(int),
+            extra={name: data[:, k + 1 + j].copy() for j, name in enumerate(header[k + 1:])},
+        )
+
     def write_csv(self, path: str | Path) -> None:
         """One row per point: parameter, states, stability, scalar extra columns."""
         scalar_extra = {k: np.asarray(v) for k, v in self.extra.items() if np.ndim(v) == 1}
@@ -132,4 +194,23 @@ def _jsonable(obj: Any) -> Any:
         return {"real": obj.real, "imag": obj.imag}
     if isinstance(obj, (np.floating, np.integer)):
         return obj.item()
+    return obj
+
+
+def _from_jsonable(obj: Any) -> Any:
+    """Inverse of _jsonable: {"real", "imag"} -> complex, lists of numbers -> arrays."""
+    if isinstance(obj, dict):
+        if set(obj) == {"real", "imag"}:
+            re, im = np.asarray(obj["real"], dtype=float), np.asarray(obj["imag"], dtype=float)
+            z = re + 1j * im
+            return complex(z) if z.ndim == 0 else z
+        return {k: _from_jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        try:
+            arr = np.asarray(obj)
+        except ValueError:
+            return [_from_jsonable(v) for v in obj]
+        if arr.dtype.kind in "biuf":
+            return arr
+        return [_from_jsonable(v) for v in obj]
     return obj

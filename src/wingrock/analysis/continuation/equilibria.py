@@ -144,11 +144,33 @@ def _check_step(ctx: _Ctx, a: _Point, b: _Point, y_pred: np.ndarray, ds: float) 
     if c < math.cos(st.max_angle):
         raise CorrectorFailure(
             f"tangent turned by {math.degrees(math.acos(max(-1.0, min(1.0, c)))):.1f} deg in one step")
+    # For a smooth arc the offset e of the corrected point from the tangent line is at most
+    # |ds| * |tau_b - tau_a| (all the turning at the start), ~ half of that for a circle.
+    # A larger offset means the corrector went to some other solution.
     dtau = float(np.linalg.norm(b.tau - a.tau))
-    if e > 1.5 * ads * dtau + 1e-4 * ads + 10.0 * st.newton_tol:
+    slack = 1e-4 * ads + 10.0 * st.newton_tol
+    ratio = (e - slack) / max(ads * dtau, 1e-300)
+    if ratio <= 0.7:
+        return
+    if ratio > 1.2:
         raise CorrectorFailure(
             "correction inconsistent with the curvature of the branch (possible jump to "
             "another branch)")
+    # grey zone: the solution half-way along the chord must lie on the cubic Hermite arc
+    # through a and b (it does on one smooth arc; after a jump it is off by ~e/2)
+    L = float(np.linalg.norm(b.y - a.y))
+    d = (b.y - a.y) / L
+    ym = 0.5 * (a.y + b.y) + 0.125 * L * (a.tau - b.tau)
+    cm = correct(ctx.problem, ym, d, float(d @ ym), ctx.s, st)
+    tm, _ = tangent(scaled_jacobian(cm.A, cm.fp, ctx.s), d)
+    hd = 1.5 * (b.y - a.y) - 0.25 * L * (a.tau + b.tau)  # Hermite derivative at t = 1/2
+    hd /= np.linalg.norm(hd)
+    turn = math.acos(min(1.0, float(a.tau @ b.tau)))
+    off_tangent = math.acos(min(1.0, abs(float(tm @ hd))))
+    if float(np.linalg.norm(cm.y - ym)) > 0.25 * e or off_tangent > 0.25 * turn + 1e-3:
+        raise CorrectorFailure(
+            "the branch half-way along the step is off the arc through its ends (possible "
+            "jump to another branch)")
 
 
 # ----------------------------------------------------------------------------- step analysis
@@ -213,13 +235,13 @@ def _analyze(ctx: _Ctx, a: _Point, b: _Point) -> _Analysis:
     bp_change = (a.det > 0) != (b.det > 0)
     fin = np.isfinite(da) & np.isfinite(db)
     if not (cross.any() or fold_change or bp_change) and fin.all():
-        # Fast exit: every real part stays farther from 0 than its cubic Hermite model can
-        # move from the chord (|H - chord| <= 4/27 (|d0 - D| + |d1 - D|)) and than the
-        # tangent-line bound can reach (|d0|, |d1|): no hidden crossing is possible.
+        # Fast exit: every real part stays farther from 0 than the two linear predictions
+        # miss each other's end value (eps = |d0 - D| + |d1 - D| ~ L^2 |r''|, which also
+        # bounds |Hermite - chord| by 4/27 eps) and than the tangent lines can reach (|d0|,
+        # |d1|): no hidden crossing is plausible.
         d0, d1 = L * da.real, L * db.real
         D = rb - ra
-        reach = np.maximum(np.maximum(np.abs(d0), np.abs(d1)),
-                           (4.0 / 27.0) * (np.abs(d0 - D) + np.abs(d1 - D)))
+        reach = np.maximum(np.maximum(np.abs(d0), np.abs(d1)), np.abs(d0 - D) + np.abs(d1 - D))
         if np.all(np.minimum(np.abs(ra), np.abs(rb)) > 1.01 * reach):
             return _Analysis([], True, "", perm, L)
 
@@ -244,11 +266,14 @@ def _analyze(ctx: _Ctx, a: _Point, b: _Point) -> _Analysis:
             tstar = (wb - wdb - wa) / (wda - wdb)
             peak = wa + wda * tstar
         towards &= (tstar > 0) & (tstar < 1) & (peak > 0)
-    risky = ~cross & fin & ((nchanges > 0) | towards)
+    # model uncertainty: how much the two linear predictions miss the other end
+    D = rb - ra
+    eps = np.abs(coef[:, 1] - D) + np.abs(coef[:, 3] - D)
+    risky = ~cross & fin & ((nchanges > 0) | towards | (np.minimum(np.abs(ra), np.abs(rb)) <= eps))
     # without derivatives: moved more than its distance from the axis
     if not fin.all():
         risky |= ~cross & ~fin & (np.abs(lb - la) > np.minimum(np.abs(ra), np.abs(rb)))
-    risky |= cross & fin & (nchanges > 1)
+    risky |= cross & fin & ((nchanges > 1) | (eps > np.abs(D)))
 
     tol_a, tol_b = _imag_tol(a.lam), _imag_tol(b.lam)
     real_a = np.abs(la.imag) <= tol_a
@@ -602,7 +627,7 @@ def _run(ctx: _Ctx, start: _Point, progress: Progress | None) -> Branch:
         u0 = _u(ctx, start.y)
         if np.any(u0[:n] < ctx.xlo) or np.any(u0[:n] > ctx.xhi) or not (st.p_min <= u0[n] <= st.p_max):
             return out.branch("start point outside the bounds")
-        ds = st.ds
+        ds = _eigen_cap(ctx, start, start, 0.0, st.ds)
         ds_before_events: float | None = None
         far = 0.0
         while True:
