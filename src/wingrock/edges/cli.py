@@ -16,6 +16,7 @@ import sys
 COMMAND_MODULES = [
     "wingrock.edges.commands.trim",
     "wingrock.edges.commands.modes",
+    "wingrock.edges.commands.bifurcate",
 ]
 
 NEGATIVE_NUMBERS = re.compile(r"^-\.?\d[\d.eE+-]*([,:]-?\.?\d[\d.eE+-]*)*$")

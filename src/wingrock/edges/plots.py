@@ -89,3 +89,80 @@ def plot_eigenvector(mode, path: Path, alpha_deg: float) -> Path:
     fig.savefig(path, dpi=130)
     plt.close(fig)
     return Path(path)
+
+
+SPECIAL_MARKERS = {"bp": ("s", "branch point"), "fold": ("^", "fold"), "hopf": ("o", "Hopf"),
+                   "fold_cycle": ("v", "fold of cycles"), "period_doubling": ("D", "period doubling"),
+                   "torus": ("P", "torus"), "bp_cycle": ("X", "branch point of cycles"),
+                   "stability_change": ("*", "stability change")}
+
+
+def _runs(stable: np.ndarray):
+    """Index ranges [i, j] of equal stability, overlapping by one point so lines join."""
+    start = 0
+    for i in range(1, len(stable) + 1):
+        if i == len(stable) or stable[i] != stable[start]:
+            yield start, min(i, len(stable) - 1), bool(stable[start])
+            start = i
+
+
+def _plot_stability(ax, x, y, stable, colour, label):
+    first = True
+    for i, j, st in _runs(stable):
+        ax.plot(x[i: j + 1], y[i: j + 1], "-" if st else "--", color=colour, lw=1.6,
+                label=label if first else None)
+        first = False
+
+
+def plot_bifurcation_diagram(study, path: Path, state: int = 0,
+                             state_label: str = "angle of attack α (deg)") -> Path:
+    """Figure 2: a state (default α) against stabilator, stable solid / unstable dashed,
+    special points marked; periodic branches as their max and min of that state; with a
+    second panel of roll-angle amplitude and period of the periodic branches."""
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(14, 6), gridspec_kw={"width_ratios": [1.4, 1]})
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    seen = set()
+    for k, br in enumerate(study.equilibria):
+        x = np.degrees(br.parameter)
+        y = np.degrees(br.states[:, state])
+        _plot_stability(ax, x, y, br.stable, colours[k % len(colours)], br.label)
+        for sp in br.special_points:
+            if sp.kind in SPECIAL_MARKERS:
+                m, name = SPECIAL_MARKERS[sp.kind]
+                ax.plot(math.degrees(sp.parameter), math.degrees(sp.state[state]), m, color="k",
+                        mfc="none" if sp.kind == "bp" else "k", ms=8,
+                        label=name if name not in seen else None)
+                seen.add(name)
+    for k, br in enumerate(study.periodic):
+        c = "tab:red"
+        x = np.degrees(br.parameter)
+        for key, lab in (("state_max", f"{br.label}: max/min"), ("state_min", None)):
+            _plot_stability(ax, x, np.degrees(br.extra[key][:, state]), br.stable, c, lab)
+        phi_amp = np.degrees(0.5 * (br.extra["state_max"][:, 6] - br.extra["state_min"][:, 6]))
+        _plot_stability(ax2, x, phi_amp, br.stable, c, "roll-angle amplitude (deg)")
+        ax3 = ax2.twinx()
+        _plot_stability(ax3, x, br.extra["period"], br.stable, "tab:gray", "period (s)")
+        ax3.set_ylabel("period (s)", color="tab:gray")
+        for sp in br.special_points:
+            if sp.kind in SPECIAL_MARKERS:
+                m, name = SPECIAL_MARKERS[sp.kind]
+                i = min(sp.index, len(br) - 1)
+                ax.plot(math.degrees(sp.parameter), math.degrees(br.extra["state_max"][i, state]),
+                        m, color="tab:red", ms=8, label=name if name not in seen else None)
+                ax2.plot(math.degrees(sp.parameter), phi_amp[i], m, color="tab:red", ms=8)
+                seen.add(name)
+    ax.invert_xaxis()
+    ax.set_xlabel("stabilator deflection (deg)")
+    ax.set_ylabel(state_label)
+    ax.set_title("Bifurcation diagram (solid: stable, dashed: unstable)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left")
+    ax2.invert_xaxis()
+    ax2.set_xlabel("stabilator deflection (deg)")
+    ax2.set_ylabel("roll-angle amplitude (deg)", color="tab:red")
+    ax2.set_title("Wing-rock orbits")
+    ax2.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return Path(path)

@@ -1,0 +1,136 @@
+"""Bifurcation analysis of an aircraft in one control (the paper's §3, Figure 2).
+
+Builds the continuation problem x' = f(x, δ) for any `EquationsOfMotion` with one control δ
+free (the stabilator by default), its exact Jacobian by complex step, and runs the whole study:
+the symmetric (wings-level) branch from a trim, the branches switched at its branch points
+(the paper's branches 2–5), and the periodic (wing-rock) orbits from its Hopf points.
+Internal units (rad, rad/s, ft/s); the parameter is the control deflection in rad.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..dynamics.eom import EquationsOfMotion
+from ..dynamics.linearise import complex_step_jacobian
+from ..dynamics.states import N_STATES, STATE_NAMES
+from ..dynamics.trim import trim_at_stabilator
+from .continuation import (Branch, ContinuationError, ContinuationSettings, EquilibriumProblem,
+                           continue_equilibria, join_branches, switch_branch)
+from .continuation.periodic import PeriodicSettings, continue_periodic_from_hopf
+
+# characteristic magnitudes of α, β, V, p, q, r, φ, θ and the control: continuation steps and
+# tolerances are relative to these
+STATE_SCALE = np.array([0.3, 0.3, 300.0, 1.0, 1.0, 1.0, 1.0, 0.3])
+CONTROL_SCALE = 0.3
+
+
+def control_problem(eom: EquationsOfMotion, x0: np.ndarray, u0: np.ndarray,
+                    control: int = 0) -> EquilibriumProblem:
+    """The continuation problem in control number `control` (0 = stabilator) about (x0, u0).
+
+    f(X (..., 8), P (...)) = eom(X, u0 with u[control] = P); Jacobian by complex step.
+    """
+    u0 = np.asarray(u0, dtype=float)
+    names = ("stabilator", "aileron", "rudder", "differential_tail")
+
+    def controls(P):
+        P = np.asarray(P)
+        u = np.broadcast_to(u0, P.shape + (len(u0),)).astype(np.result_type(P, float))
+        u[..., control] = P
+        return u
+
+    def f(X, P):
+        return eom(X, controls(P))
+
+    def jacobian(x, p):
+        A, B = complex_step_jacobian(eom, x, controls(p))
+        return A, B[:, control]
+
+    return EquilibriumProblem(f=f, x0=np.asarray(x0, float), p0=float(u0[control]),
+                              jacobian=jacobian, state_names=STATE_NAMES,
+                              parameter_name=names[control])
+
+
+def default_settings(p_min: float, p_max: float, **overrides) -> ContinuationSettings:
+    kw = dict(ds=0.01, ds_min=1e-8, ds_max=0.05, max_points=2000, p_min=p_min, p_max=p_max,
+              scale=np.append(STATE_SCALE, CONTROL_SCALE),
+              x_min=[math.radians(-4), -math.radians(20), 50.0, -10, -10, -10, -math.pi, -math.pi / 2],
+              x_max=[math.radians(90), math.radians(20), 2000.0, 10, 10, 10, math.pi, math.pi / 2])
+    kw.update(overrides)
+    return ContinuationSettings(**kw)
+
+
+@dataclass
+class BifurcationStudy:
+    """All branches of one study. Branch labels: "branch 1" (symmetric), "branch 1.k±"
+    (switched at the k-th branch point, ± the two mirror senses), "periodic from Hopf at ..."."""
+
+    equilibria: list[Branch] = field(default_factory=list)
+    periodic: list[Branch] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+
+
+def symmetric_branch(eom: EquationsOfMotion, start_deg: float, from_deg: float, to_deg: float,
+                     settings: ContinuationSettings | None = None, progress=None) -> Branch:
+    """The wings-level branch in stabilator (deg at this call only), from a trim at
+    `start_deg`, continued both ways over [min, max] of (from_deg, to_deg)."""
+    lo, hi = sorted((math.radians(from_deg), math.radians(to_deg)))
+    tp = trim_at_stabilator(eom, math.radians(start_deg))
+    problem = control_problem(eom, tp.x, tp.u)
+    st = settings or default_settings(lo, hi)
+    back = continue_equilibria(problem, st, -1, progress)
+    if back.stop_reason == "interrupted":
+        back.label = "branch 1"
+        return back
+    fwd = continue_equilibria(problem, st, +1, progress)
+    branch = join_branches(back, fwd)
+    branch.label = "branch 1"
+    return branch
+
+
+def bifurcation_study(eom: EquationsOfMotion, start_deg: float = -2.0, from_deg: float = -2.0,
+                      to_deg: float = -30.0, switch: bool = True, periodic: bool = True,
+                      settings: ContinuationSettings | None = None,
+                      periodic_settings: PeriodicSettings | None = None,
+                      progress=None) -> BifurcationStudy:
+    """Figure 2: the symmetric branch, the branches switched at its branch points, and the
+    periodic orbits from its Hopf points whose eigenvector is lateral (wing rock), plus the
+    longitudinal ones when `periodic` is "all". Stabilator range in degrees."""
+    lo, hi = sorted((math.radians(from_deg), math.radians(to_deg)))
+    st = settings or default_settings(lo, hi)
+    study = BifurcationStudy()
+    main = symmetric_branch(eom, start_deg, from_deg, to_deg, st, progress)
+    study.equilibria.append(main)
+    tp = trim_at_stabilator(eom, math.radians(start_deg))
+    problem = control_problem(eom, tp.x, tp.u)
+    if switch:
+        for k, bp in enumerate(main.points_of("bp"), start=1):
+            for sense, sign in (("+", 1), ("-", -1)):
+                try:
+                    br = switch_branch(problem, bp, st, direction=sign, progress=progress)
+                except ContinuationError as exc:
+                    study.notes.append(f"switching at branch point {k} ({sense}): {exc}")
+                    continue
+                br.label = f"branch 1.{k}{sense}"
+                study.equilibria.append(br)
+    if periodic:
+        for hopf in main.points_of("hopf"):
+            q = np.asarray(hopf.data.get("eigenvector", np.zeros(N_STATES)))
+            lateral = np.sum(np.abs(q[[1, 3, 5, 6]]) ** 2) > np.sum(np.abs(q[[0, 2, 4, 7]]) ** 2)
+            if periodic != "all" and not lateral:
+                continue
+            ps = periodic_settings or PeriodicSettings(p_min=lo, p_max=hi, max_points=300)
+            for sign in (1, -1):
+                br = continue_periodic_from_hopf(
+                    problem.f, hopf, ps, jacobian=problem.jacobian, direction=sign,
+                    progress=None, state_names=STATE_NAMES, parameter_name="stabilator")
+                if len(br) > 1:
+                    br.label = (f"periodic from Hopf at stabilator "
+                                f"{math.degrees(hopf.parameter):.4f} deg")
+                    study.periodic.append(br)
+                    break
+    return study
