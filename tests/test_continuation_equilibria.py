@@ -279,6 +279,41 @@ def test_fold_and_hopf_in_one_huge_step():
         assert_stability_changes_labelled(br)
 
 
+def test_events_closer_than_ds_min_are_all_labelled():
+    """Hopf at p = 9e-6 (x1 = 0.003) and fold at p = 0: closer than ds_min = 0.05 in arclength,
+    so the step cannot separate them; both are still labelled and located in that step."""
+    c = 0.003
+
+    def f(x, p):
+        x1, z1, z2 = x[..., 0], x[..., 1], x[..., 2]
+        mu = x1 - c
+        return np.stack([p - x1 ** 2, mu * z1 - 2 * z2, 2 * z1 + mu * z2], -1)
+
+    prob = EquilibriumProblem(f, [1.0, 0, 0], 1.0)
+    br = continue_equilibria(prob, ContinuationSettings(ds=0.1, ds_max=0.1, ds_min=0.05, p_max=2.0), -1)
+    assert [sp.kind for sp in br.special_points] == ["hopf", "fold"]
+    h, fo = br.special_points
+    assert h.index == fo.index  # in the same step
+    assert h.state[0] == pytest.approx(c, abs=1e-8) and abs(fo.state[0]) < 1e-8
+    assert_stability_changes_labelled(br)
+
+
+def test_discontinuous_jacobian_gives_stability_change():
+    """df/dx jumps from -1 to +1 at p = 0.3: not a bifurcation of a smooth field, but the change
+    of stability is labelled "stability_change" (not located) at the smallest step."""
+    def f(x, p):
+        sg = np.where(np.asarray(p) > 0.3, 1.0, -1.0)
+        return np.stack([sg * x[..., 0], -x[..., 1]], -1)
+
+    br = continue_equilibria(EquilibriumProblem(f, [0, 0], 0.0),
+                             ContinuationSettings(ds=0.1, ds_max=0.1, ds_min=1e-5, p_max=1.0))
+    assert "p_max" in br.stop_reason
+    (sp,) = br.special_points
+    assert sp.kind == "stability_change" and sp.data["located"] is False
+    assert sp.parameter == pytest.approx(0.3, abs=2e-5)
+    assert_stability_changes_labelled(br)
+
+
 def test_many_events_whatever_the_step():
     """Trivial branch of a 3-D field: Hopf where 0.3 sin(5p) = 0, pitchfork where cos(7p) = 0."""
     def f(x, p):

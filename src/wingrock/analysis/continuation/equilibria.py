@@ -32,7 +32,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
+from scipy.optimize import brentq, linear_sum_assignment
 
 from .branch import Branch, SpecialPoint
 from .derivatives import MultilinearForms
@@ -373,13 +373,24 @@ def _locate(ctx: _Ctx, a: _Point, b: _Point, an: _Analysis, ev: _Event) -> _Prob
     if (g0 > 0) == (g1 > 0):
         return None
 
+    known: list[tuple[float, np.ndarray, np.ndarray]] = [(0.0, a.y, a.tau), (1.0, b.y, b.tau)]
+
     def probe(t: float) -> _Probe:
-        yg = ((2 * t**3 - 3 * t**2 + 1) * a.y
+        # hyperplane d.y = d.H(t) through the cubic Hermite point H(t) of the step; initial
+        # guess: from the nearest solution already known, along its tangent to the hyperplane
+        yh = ((2 * t**3 - 3 * t**2 + 1) * a.y
               + (t**3 - 2 * t**2 + t) * L * a.tau + (-2 * t**3 + 3 * t**2) * b.y
               + (t**3 - t**2) * L * b.tau)
-        cor = correct(ctx.problem, yg, d, float(d @ yg), ctx.s, st)
+        gamma = float(d @ yh)
+        _, yk, tk = min(known, key=lambda k: abs(k[0] - t))
+        dt = float(d @ tk)
+        yg = yk + tk * ((gamma - float(d @ yk)) / dt) if dt > 0.1 else yh
+        cor = correct(ctx.problem, yg, d, gamma, ctx.s, st)
         u = cor.y * ctx.s
-        A, fp = ctx.problem.jacobian_accurate(u[:n], u[n])
+        if ctx.problem.jacobian is not None:  # analytic: the last Newton iterate's is accurate
+            A, fp = cor.A, cor.fp
+        else:
+            A, fp = ctx.problem.jacobian_accurate(u[:n], u[n])
         if not (np.all(np.isfinite(A)) and np.all(np.isfinite(fp))):
             raise CorrectorFailure(f"non-finite Jacobian at p={u[n]:.10g}")
         J = scaled_jacobian(A, fp, ctx.s)
@@ -396,42 +407,55 @@ def _locate(ctx: _Ctx, a: _Point, b: _Point, an: _Analysis, ev: _Event) -> _Prob
             g = float(lt.real)
         else:
             g = float(tau[n]) if ev.test == "tau_p" else float(det)
+        known.append((t, cor.y, tau))
         return _Probe(g, cor.y, A, fp, tau, det, lam, t)
 
-    # Illinois (modified regula falsi), safeguarded by bisection
+    # Brent's method on t in [0, 1] (end values known; each evaluation is a corrector solve)
     xtol = st.location_tol / L
-    t0, t1 = 0.0, 1.0
-    side = 0
-    best: _Probe | None = None
-    nit = 0
-    for _ in range(st.location_max_iter):
-        t = (t0 * g1 - t1 * g0) / (g1 - g0)
-        w = t1 - t0
-        if not (t0 + 1e-3 * w < t < t1 - 1e-3 * w) or not math.isfinite(t):
-            t = 0.5 * (t0 + t1)
-        pr = probe(t)
-        best = pr
-        if pr.g == 0.0:
-            break
-        if (pr.g > 0) == (g1 > 0):
-            t1, g1 = t, pr.g
-            if side == 1:
-                g0 *= 0.5
-            side = 1
-        else:
-            t0, g0 = t, pr.g
-            if side == -1:
-                g1 *= 0.5
-            side = -1
-        if t1 - t0 < xtol:
-            break
-        nit += 1
-    assert best is not None
-    _STATS["location_probes"] = _STATS.get("location_probes", 0) + nit + 1
-    # A smooth test function is tiny at its root; one that jumps stays large
-    gscale = max(abs(test_values(a, a.lam[i] if ev.test == "eig" else None)),
-                 abs(test_values(b, b.lam[an.perm[i]] if ev.test == "eig" else None)))
-    if abs(best.g) > 1e-3 * gscale and (t1 - t0) < 1e-6:
+    probes: dict[float, _Probe] = {}
+
+    class _ProbeFailed(Exception):
+        pass
+
+    def gfun(t: float) -> float:
+        if t == 0.0:
+            return g0
+        if t == 1.0:
+            return g1
+        try:
+            pr = probe(t)
+        except CorrectorFailure as e:
+            raise _ProbeFailed(e.reason) from None
+        probes[t] = pr
+        return pr.g
+
+    gscale = max(abs(g0), abs(g1))
+    try:
+        root = brentq(gfun, 0.0, 1.0, xtol=xtol, rtol=4 * np.finfo(float).eps,
+                      maxiter=st.location_max_iter)
+    except RuntimeError:  # not converged in location_max_iter
+        root = None
+    except _ProbeFailed as e:
+        # The corrector can fail very close to a singular point (branch point): accept the
+        # closest probe if its test function is already negligible, else give up the step.
+        root = None
+        if not probes or min(abs(pr.g) for pr in probes.values()) > 1e-6 * gscale:
+            raise CorrectorFailure(f"location of {ev.kind} failed: {e}") from None
+    if not probes:
+        probes[0.5] = probe(0.5)
+    best = probes.get(root) if root is not None else None
+    if best is None:
+        best = min(probes.values(), key=lambda pr: abs(pr.g))
+    _STATS["location_probes"] = _STATS.get("location_probes", 0) + len(probes)
+    _STATS["locations"] = _STATS.get("locations", 0) + 1
+    # A smooth test function is tiny at its root; one that jumps stays large on both sides
+    ts = np.array(sorted(probes))
+    gs = np.array([probes[t].g for t in ts])
+    left = ts[(ts <= best.t) & ((gs > 0) == (g0 > 0))]
+    right = ts[(ts >= best.t) & ((gs > 0) == (g1 > 0))]
+    tl = left.max() if left.size else 0.0
+    tr = right.min() if right.size else 1.0
+    if abs(best.g) > max(1e-3, 10 * xtol) * gscale and (tr - tl) <= 2 * xtol:
         raise _Jump(f"test function of {ev.kind} jumps at t={best.t:.6g}")
     return best
 
@@ -680,17 +704,23 @@ def _run(ctx: _Ctx, start: _Point, progress: Progress | None) -> Branch:
                         continue
                     try:
                         events = _locate_events(ctx, a, b, an, len(out.points) - 1)
-                    except _Jump as e:
-                        last_failure = f"step rejected: {e}"
-                        ds_try *= st.ds_shrink
-                        continue
-                    except CorrectorFailure as e:
+                    except (_Jump, CorrectorFailure) as e:
+                        why = str(e) if isinstance(e, _Jump) else e.reason
                         if ds_try * st.ds_shrink >= st.ds_min:
-                            last_failure = f"location failed: {e.reason}"
+                            # a jumping test function usually means the step changed branch
+                            last_failure = f"step rejected: {why}"
                             ds_try *= st.ds_shrink
                             continue
-                        events = [_special_point(ctx, len(out.points) - 1, ev, _probe_mid(ctx, a, b, an), a, b, False)
-                                  for ev in an.events]
+                        # at the smallest step: keep the point, label without location (a
+                        # test function that still jumps is a discontinuity of df/dx)
+                        pm = _probe_mid(ctx, a, b, an)
+                        events = []
+                        for ev in an.events:
+                            if isinstance(e, _Jump):
+                                ev = _Event("stability_change", ev.test, ev.i)
+                            sp = _special_point(ctx, len(out.points) - 1, ev, pm, a, b, False)
+                            sp.data["note"] = f"not located: {why}"
+                            events.append(sp)
                 accepted = (b, cor, events, bound_stop)
                 break
             if stop:
