@@ -122,6 +122,39 @@ def sym3(x, p):
     return np.stack([p * X - X ** 3 + X * Y, -Y + Z ** 2, -2 * Z + X ** 2], -1)
 
 
+def test_transcritical_switch_by_branching_equation():
+    """x' = p x - x^2 + 0.3 x y, y' = -y + x^2: branches x = 0 and p = x - 0.3 x^2 (y = x^2),
+    crossing at a transcritical point (not orthogonal: needs the algebraic branching equation)."""
+    def f(x, p):
+        X, Y = x[..., 0], x[..., 1]
+        return np.stack([p * X - X ** 2 + 0.3 * X * Y, -Y + X ** 2], -1)
+
+    prob = EquilibriumProblem(f, [0.0, 0.0], -1.0)
+    st = ContinuationSettings(ds=0.05, ds_max=0.2, p_min=-1.0, p_max=0.6)
+    br = continue_equilibria(prob, st)
+    (bp,) = br.special_points
+    assert bp.kind == "bp" and abs(bp.parameter) < 1e-8
+    assert bp.data["switch_method"] == "algebraic branching equation"
+    assert np.allclose(bp.data["switch_direction"], [1, 0, 1] / np.sqrt(2), atol=1e-6)
+    for d in (+1, -1):
+        b2 = switch_branch(prob, bp, st, direction=d)
+        X = b2.states[:, 0]
+        assert np.all(np.sign(X) == d)
+        assert np.allclose(b2.parameter, X - 0.3 * X ** 2, atol=1e-9)
+        assert np.allclose(b2.states[:, 1], X ** 2, atol=1e-9)
+        assert np.all(b2.n_unstable == (0 if d > 0 else 1))  # exchange of stability
+
+
+def test_closed_loop_stops_after_one_turn():
+    prob = EquilibriumProblem(lambda x, p: (x[..., 0] ** 2 + p ** 2 - 1.0)[..., None], [1.0], 0.0)
+    br = continue_equilibria(prob, ContinuationSettings(ds=0.1, ds_max=0.2, max_points=500))
+    assert br.stop_reason.startswith("closed loop") and len(br) < 100
+    assert np.allclose(br.states[:, 0] ** 2 + br.parameter ** 2, 1.0, atol=1e-9)
+    assert [sp.kind for sp in br.special_points] == ["fold", "fold"]
+    assert [sp.parameter for sp in br.special_points] == pytest.approx([1.0, -1.0], abs=1e-9)
+    assert [sp.data["side"] for sp in br.special_points] == [-1, 1]
+
+
 def test_symmetric_3d_pitchfork_then_fold():
     prob = EquilibriumProblem(sym3, [0, 0, 0], -0.5)
     st = ContinuationSettings(ds=0.05, ds_max=0.2, p_min=-0.5, p_max=1.5, max_points=400)

@@ -651,7 +651,8 @@ def _run(ctx: _Ctx, start: _Point, progress: Progress | None) -> Branch:
         u0 = _u(ctx, start.y)
         if np.any(u0[:n] < ctx.xlo) or np.any(u0[:n] > ctx.xhi) or not (st.p_min <= u0[n] <= st.p_max):
             return out.branch("start point outside the bounds")
-        ds = _eigen_cap(ctx, start, start, 0.0, st.ds)
+        eig_ref = float(np.max(np.abs(start.lam)))
+        ds = _eigen_cap(ctx, start, start, 0.0, st.ds, eig_ref)
         ds_before_events: float | None = None
         far = 0.0
         while True:
@@ -743,29 +744,39 @@ def _run(ctx: _Ctx, start: _Point, progress: Progress | None) -> Branch:
                 seg = b.y - a.y
                 tt = min(1.0, max(0.0, float((start.y - a.y) @ seg / (seg @ seg))))
                 if np.linalg.norm(a.y + tt * seg - start.y) < 0.25 * L and float(b.tau @ start.tau) > 0.5:
-                    stop = "closed loop: the branch returned to its start point"
-                    break
+                    # the cubic Hermite arc of the step must pass through the start point
+                    t = tt
+                    yh = ((2 * t**3 - 3 * t**2 + 1) * a.y + (t**3 - 2 * t**2 + t) * L * a.tau
+                          + (-2 * t**3 + 3 * t**2) * b.y + (t**3 - t**2) * L * b.tau)
+                    if np.linalg.norm(yh - start.y) < 1e-3 * L + 100 * st.newton_tol:
+                        stop = "closed loop: the branch returned to its start point"
+                        break
             # next step
             ds = next_step(ds_try, cor.iterations, st)
             if ds_before_events is not None:
                 # the step was shortened to separate events: resume the earlier step size
                 ds = max(ds, min(ds_before_events, st.ds_max))
                 ds_before_events = None
-            ds = _eigen_cap(ctx, a, b, L, ds)
+            eig_ref = max(eig_ref, float(np.max(np.abs(b.lam))))
+            ds = _eigen_cap(ctx, a, b, L, ds, eig_ref)
     except KeyboardInterrupt:
         stop = "interrupted"
     return out.branch(stop)
 
 
-def _eigen_cap(ctx: _Ctx, a: _Point, b: _Point, L: float, ds: float) -> float:
+def _eigen_cap(ctx: _Ctx, a: _Point, b: _Point, L: float, ds: float, R: float) -> float:
+    """Shorten the next step so that no eigenvalue is predicted to move by more than
+    max_eigenvalue_change * R, with R the largest spectral radius met on the branch so far
+    (a reference that does not vanish when the only eigenvalue passes through 0 at a fold)."""
     st = ctx.settings
-    R = max(float(np.max(np.abs(b.lam))), float(np.max(np.abs(a.lam))), 1e-300)
     d = b.dlam[np.isfinite(b.dlam)]
     if d.size:
         rate = float(np.max(np.abs(d)))
+    elif L > 0:
+        rate = float(np.max(np.abs(np.sort_complex(b.lam) - np.sort_complex(a.lam)))) / L
     else:
-        rate = float(np.max(np.abs(np.sort_complex(b.lam) - np.sort_complex(a.lam)))) / max(L, 1e-300)
-    if rate > 0:
+        rate = 0.0
+    if rate > 0 and R > 0:
         ds = min(ds, st.max_eigenvalue_change * R / rate)
     return max(ds, st.ds_min)
 
