@@ -17,6 +17,8 @@ COMMAND_MODULES = [
     "wingrock.edges.commands.trim",
     "wingrock.edges.commands.modes",
     "wingrock.edges.commands.bifurcate",
+    "wingrock.edges.commands.predict",
+    "wingrock.edges.commands.export",
 ]
 
 NEGATIVE_NUMBERS = re.compile(r"^-\.?\d[\d.eE+-]*([,:]-?\.?\d[\d.eE+-]*)*$")

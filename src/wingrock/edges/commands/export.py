@@ -1,0 +1,68 @@
+"""`wingrock export`: write a TOML aircraft file (derivative tables) from a built-in model.
+
+The file (format: `wingrock.aircraft.aircraft_file`) holds mass, inertia, geometry, thrust,
+density and the stability-derivative tables against α and stabilator, computed exactly (complex
+step) at β = 0. It can be edited and read back with `wingrock predict --aircraft FILE`.
+Angles in degrees.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ...aircraft import f15
+from ...aircraft.aircraft_file import (DEFAULT_ALPHA_DEG, DEFAULT_STABILATOR_DEG,
+                                       AircraftFileError, export_tables, write_aircraft_file)
+from ...aircraft.tables import INTERPOLATIONS
+from ..cli import InputError
+from ..options import float_list
+
+MODELS = {"f15": f15}
+
+
+def register(sub):
+    p = sub.add_parser("export", help="write a TOML aircraft file from a built-in model",
+                       description="Export the built-in model's mass, inertia, geometry, "
+                       "thrust, density and stability-derivative tables (per rad; rates per "
+                       "unit p*b/2V etc.; breakpoints in deg) to a TOML aircraft file.")
+    p.add_argument("--model", choices=sorted(MODELS), default="f15",
+                   help="built-in model (default f15)")
+    p.add_argument("--out", type=Path, required=True, metavar="FILE",
+                   help="the TOML file to write")
+    p.add_argument("--alpha", type=float_list, default=None, metavar="START:STOP:STEP",
+                   help=f"alpha breakpoints, deg (default {DEFAULT_ALPHA_DEG[0]:g}:"
+                        f"{DEFAULT_ALPHA_DEG[-1]:g}:0.25)")
+    p.add_argument("--stabilator", type=float_list, default=None, metavar="START:STOP:STEP",
+                   help=f"stabilator breakpoints, deg (default {DEFAULT_STABILATOR_DEG[0]:g}:"
+                        f"{DEFAULT_STABILATOR_DEG[-1]:g}:2.5)")
+    p.add_argument("--interpolation", choices=INTERPOLATIONS, default="cubic",
+                   help="interpolation in alpha written to the file (default cubic)")
+    p.set_defaults(run=run)
+    return p
+
+
+def run(args) -> int:
+    aircraft = MODELS[args.model]()
+    alpha = None if args.alpha is None else np.asarray(args.alpha, dtype=float)
+    stab = None if args.stabilator is None else np.asarray(args.stabilator, dtype=float)
+    for name, grid, minimum in (("--alpha", alpha, 4), ("--stabilator", stab, 2)):
+        if grid is None:
+            continue
+        if len(grid) < minimum or np.any(np.diff(grid) <= 0):
+            raise InputError(f"{name} {list(grid)}: expected at least {minimum} strictly "
+                             "increasing angles (deg)")
+    try:
+        tables = export_tables(aircraft, alpha, stab, args.interpolation)
+    except AircraftFileError as exc:
+        raise InputError(str(exc)) from None
+    lo, hi = (math.degrees(x) for x in tables.alpha_range_rad)
+    source = (f"wingrock export --model {args.model}: exact derivatives at beta = 0 of "
+              f"{aircraft.aero.name}")
+    path = write_aircraft_file(args.out, f"{aircraft.name} (exported tables)",
+                               aircraft.parameters, tables, source)
+    print(f"wrote {path}: {len(tables.names)} tables, alpha {lo:g} to {hi:g} deg "
+          f"({len(tables.alpha_rad)} points), stabilator {len(tables.stabilator_rad)} points")
+    return 0
