@@ -240,9 +240,26 @@ def test_hopf_normal_form(s, dim):
     l1_exact = 2 * s / W if dim == 2 else 2 * (s + A_ * B_ / LAM_) / W
     assert h.data["lyapunov1"] == pytest.approx(l1_exact, rel=1e-6)
     assert h.data["criticality"] == ("supercritical" if s < 0 else "subcritical")
+    assert h.data["lyapunov1_reliable"] is True
     assert np.all(br.n_unstable[: h.index + 1] == 0) and np.all(br.n_unstable[h.index + 1:] == 2)
     assert_stability_changes_labelled(br)
     assert_sorted_eigenvalues(br)
+
+
+def test_lyapunov_coefficient_flagged_where_f_has_a_kink():
+    """y' = -2 y + |x1| (no second derivative at the Hopf point): l1 scales like 1/step and
+    must be reported as unreliable rather than as a number."""
+    def f(x, p):
+        x1, x2, y = x[..., 0], x[..., 1], x[..., 2]
+        r2 = x1 ** 2 + x2 ** 2
+        return np.stack([p * x1 - W * x2 - x1 * r2 + 0.5 * x1 * y,
+                         W * x1 + p * x2 - x2 * r2 + 0.5 * x2 * y, -2 * y + np.abs(x1)], -1)
+
+    br = continue_equilibria(EquilibriumProblem(f, [0, 0, 0], -0.5),
+                             ContinuationSettings(ds=0.1, ds_max=0.3, p_max=0.5))
+    (h,) = br.points_of("hopf")
+    assert abs(h.parameter) < 1e-8 and h.data["omega"] == pytest.approx(W, abs=1e-8)
+    assert h.data["lyapunov1_reliable"] is False and "not smooth" in h.data["note"]
 
 
 def test_first_lyapunov_coefficient_standalone():

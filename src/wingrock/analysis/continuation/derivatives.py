@@ -30,13 +30,18 @@ _H3 = _EPS ** 0.2
 class MultilinearForms:
     """Batched finite-difference evaluator of B and C at a fixed point ``(x, p)``.
 
+    step_factor multiplies the default steps (used to check that results do not depend on
+    the step, i.e. that f is smooth enough there).
+
     Usage: queue requests with :meth:`bilinear` / :meth:`trilinear` (real (n+1)-vectors or
     (n,)-vectors, the latter meaning ``dp = 0``), then :meth:`evaluate` makes one call of
     ``f`` and returns the list of results (each (n,), units of f per unit of each argument).
     """
 
-    def __init__(self, f: Callable, x: np.ndarray, p: float):
+    def __init__(self, f: Callable, x: np.ndarray, p: float, step_factor: float = 1.0):
         self.f = f
+        self.h2 = _H2 * step_factor
+        self.h3 = _H3 * step_factor
         self.x = np.asarray(x, dtype=float)
         self.p = float(p)
         self.n = self.x.size
@@ -71,11 +76,11 @@ class MultilinearForms:
         for kind, dirs, _ in self._requests:
             if kind == "B":
                 v, w = dirs
-                h = _H2
+                h = self.h2
                 pts += [h * (v + w), h * (v - w), -h * (v - w), -h * (v + w)]
             else:
                 v, w, z = dirs
-                h = _H3
+                h = self.h3
                 for e1 in (1.0, -1.0):
                     for e2 in (1.0, -1.0):
                         for e3 in (1.0, -1.0):
@@ -90,10 +95,10 @@ class MultilinearForms:
                           dtype=float)
         for kind, _, scale in self._requests:
             if kind == "B":
-                r = (F[k] - F[k + 1] - F[k + 2] + F[k + 3]) / (4.0 * _H2 ** 2)
+                r = (F[k] - F[k + 1] - F[k + 2] + F[k + 3]) / (4.0 * self.h2 ** 2)
                 k += 4
             else:
-                r = signs3 @ F[k:k + 8] / (8.0 * _H3 ** 3)
+                r = signs3 @ F[k:k + 8] / (8.0 * self.h3 ** 3)
                 k += 8
             out.append(r * scale if scale != 0.0 else np.zeros(self.n))
         self._requests = []

@@ -554,7 +554,12 @@ def _special_point(ctx: _Ctx, index: int, ev: _Event, pr: _Probe, a: _Point, b: 
                 if ctx.settings.compute_lyapunov:
                     hd = hopf_normal_form(ctx.problem, x, p, omega, A=pr.A)
                     data.update({"omega": omega, "eigenvector": hd["eigenvector"],
-                                 "lyapunov1": hd["lyapunov1"], "criticality": hd["criticality"]})
+                                 "lyapunov1": hd["lyapunov1"], "criticality": hd["criticality"],
+                                 "lyapunov1_reliable": hd["lyapunov1_reliable"]})
+                    if not hd["lyapunov1_reliable"]:
+                        data["note"] = ("lyapunov1 depends on the finite-difference step "
+                                        f"({hd['lyapunov1']:.6g}, {hd['lyapunov1_half_step']:.6g} "
+                                        "with half the step): f is not smooth at this point")
                 else:
                     M = pr.A - 1j * omega * np.eye(n)
                     q = np.conj(np.linalg.svd(M)[2][-1])

@@ -48,7 +48,13 @@ def hopf_normal_form(f: EquilibriumProblem | Callable, x: np.ndarray, p: float,
                      omega: float | None = None, q: np.ndarray | None = None, *,
                      jacobian: Callable | None = None, A: np.ndarray | None = None
                      ) -> dict[str, Any]:
-    """Hopf data at ``(x, p)``: {"omega", "eigenvector", "adjoint", "lyapunov1", "criticality"}.
+    """Hopf data at ``(x, p)``: {"omega", "eigenvector", "adjoint", "lyapunov1", "criticality",
+    "lyapunov1_reliable", "lyapunov1_half_step"}.
+
+    "lyapunov1_reliable" is False when l1 computed with 4x larger finite-difference steps
+    ("lyapunov1_half_step") differs by more than 0.1 %: f is then not smooth (C^3) at the point
+    (e.g. |beta| terms at a symmetric equilibrium), l1 is not defined there, and
+    "criticality" is "undetermined" if the two values also differ in sign.
 
     f: an :class:`EquilibriumProblem` or a vectorised ``f(x, p)`` (units of the problem).
     omega: Hopf frequency (rad per time unit of the problem, > 0); default: the imaginary part
@@ -83,8 +89,32 @@ def hopf_normal_form(f: EquilibriumProblem | Callable, x: np.ndarray, p: float,
     padj = U[:, -1]  # conj(padj)^T M = 0  <=>  A^T padj = -i omega padj
     padj = padj / np.conj(np.vdot(padj, q))  # <p, q> = 1
 
+    l1 = _l1(fun, x, p, A, omega, q, padj, 1.0)
+    # The same with finite-difference steps halved: for a field that is C^3 at the point the
+    # two agree closely (to ~1e-9 for polynomials of degree <= 3); a field with |x|-type kinks
+    # there (no Taylor expansion) gives values that scale like 1/step: l1 is then not defined
+    # (only its sign may be meaningful).
+    l1_check = _l1(fun, x, p, A, omega, q, padj, 0.5)
+    reliable = bool(abs(l1 - l1_check) <= 0.02 * max(abs(l1), abs(l1_check), 1e-300))
+    if not reliable and (l1 > 0) != (l1_check > 0):
+        criticality = "undetermined"
+    else:
+        criticality = "supercritical" if l1 < 0 else "subcritical"
+    return {
+        "omega": omega,
+        "eigenvector": q,
+        "adjoint": padj,
+        "lyapunov1": l1,
+        "criticality": criticality,
+        "lyapunov1_reliable": reliable,
+        "lyapunov1_half_step": l1_check,
+    }
+
+
+def _l1(fun, x, p, A, omega, q, padj, step_factor):
+    n = x.size
     a, b = q.real, q.imag
-    forms = MultilinearForms(fun, x, p)
+    forms = MultilinearForms(fun, x, p, step_factor)
     iaa = forms.bilinear(a, a)
     ibb = forms.bilinear(b, b)
     iab = forms.bilinear(a, b)
@@ -96,23 +126,13 @@ def hopf_normal_form(f: EquilibriumProblem | Callable, x: np.ndarray, p: float,
     Bqqb = r1[iaa] + r1[ibb]                          # B(q, conj q), real
     Bqq = r1[iaa] - r1[ibb] + 2j * r1[iab]            # B(q, q)
     Cqqqb = r1[c_aaa] + r1[c_abb] + 1j * (r1[c_aab] + r1[c_bbb])  # C(q, q, conj q)
-
     h11 = np.linalg.solve(A, Bqqb)                    # A^-1 B(q, qb), real
     h20 = np.linalg.solve(2j * omega * np.eye(n) - A, Bqq)
     comb1 = complex_bilinear_requests(forms, q, h11.astype(complex))
     comb2 = complex_bilinear_requests(forms, np.conj(q), h20)
     r2 = forms.evaluate()
-    Bq_h11 = comb1(r2)
-    Bqb_h20 = comb2(r2)
-    val = np.vdot(padj, Cqqqb) - 2.0 * np.vdot(padj, Bq_h11) + np.vdot(padj, Bqb_h20)
-    l1 = float(np.real(val) / (2.0 * omega))
-    return {
-        "omega": omega,
-        "eigenvector": q,
-        "adjoint": padj,
-        "lyapunov1": l1,
-        "criticality": "supercritical" if l1 < 0 else "subcritical",
-    }
+    val = np.vdot(padj, Cqqqb) - 2.0 * np.vdot(padj, comb1(r2)) + np.vdot(padj, comb2(r2))
+    return float(np.real(val) / (2.0 * omega))
 
 
 def first_lyapunov_coefficient(f: EquilibriumProblem | Callable, x: np.ndarray, p: float,
