@@ -1,0 +1,98 @@
+"""The F-15 bifurcation study against independent values and independent methods."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from wingrock.analysis.bifurcation import control_problem, symmetric_branch
+from wingrock.analysis.continuation.periodic import PeriodicSettings, continue_periodic_from_hopf
+from wingrock.analysis.rootlocus import root_locus
+from wingrock.dynamics.states import STATE_NAMES
+from wingrock.dynamics.trim import trim_at_stabilator
+
+
+@pytest.fixture(scope="module")
+def branch1(eom):
+    return symmetric_branch(eom, -2.0, -2.0, -30.0)
+
+
+def _deg(sp):
+    return math.degrees(sp.parameter), math.degrees(sp.state[0]), sp.state[2]
+
+
+def test_symmetric_branch_special_points(branch1):
+    """Printed-data values (shared/data/README.md, issue #3) to their printed digits."""
+    bps = branch1.points_of("bp")
+    hopfs = sorted(branch1.points_of("hopf"), key=lambda sp: -sp.parameter)
+    assert len(bps) == 1 and len(hopfs) == 3
+    stab, alpha, V = _deg(bps[0])
+    assert round(stab, 4) == -6.4939 and round(alpha, 4) == 10.5866 and round(V, 1) == 377.4
+    assert round(_deg(hopfs[0])[0], 2) == -6.96
+    assert round(_deg(hopfs[1])[0], 2) == -10.88
+    stab, alpha, V = _deg(hopfs[2])
+    assert round(stab, 2) == -19.33 and round(alpha, 2) == 20.82 and round(V, 1) == 278.4
+    assert round(hopfs[2].data["omega"], 3) == 2.563
+    # branch 1 stays wings level
+    assert np.max(np.abs(branch1.states[:, [1, 3, 5, 6]])) < 1e-12
+
+
+def test_continuation_agrees_with_root_locus(eom, branch1):
+    """Two methods: pseudo-arclength continuation in stabilator vs bisection in α of trims."""
+    locus = root_locus(eom, np.radians([5.0, 35.0]), tol_deg=1e-7)
+    by_cont = sorted(math.degrees(sp.state[0]) for sp in branch1.special_points)
+    by_locus = sorted(math.degrees(c.alpha) for c in locus.crossings)
+    np.testing.assert_allclose(by_cont, by_locus, atol=1e-5)
+
+
+@pytest.fixture(scope="module")
+def first_orbits(eom, branch1):
+    """The first ten orbits of the wing-rock branch (to stabilator ≈ −19.62°)."""
+    hopf = next(sp for sp in branch1.points_of("hopf") if sp.data["omega"] > 2.0)
+    tp = trim_at_stabilator(eom, math.radians(-2.0))
+    problem = control_problem(eom, tp.x, tp.u)
+    settings = PeriodicSettings(p_min=math.radians(-30), p_max=math.radians(-2), max_points=10)
+    orbits = continue_periodic_from_hopf(problem.f, hopf, settings, jacobian=problem.jacobian,
+                                         direction=1, state_names=STATE_NAMES)
+    return hopf, orbits
+
+
+def _simulate(eom, x0, stab, t_end, rtol):
+    u = np.array([stab, 0.0, 0.0, 0.0])
+    return solve_ivp(lambda t, x: eom(x, u), (0, t_end), x0, method="DOP853", rtol=rtol,
+                     atol=rtol * 1e-2, dense_output=True)
+
+
+def test_wing_rock_orbit_closes_under_simulation(eom, first_orbits):
+    """Integrating the continued orbit's own point for one period returns to it."""
+    hopf, orbits = first_orbits
+    k = len(orbits) - 1
+    assert orbits.parameter[k] < hopf.parameter  # orbits where the equilibrium is unstable
+    x0, T = orbits.states[k], orbits.extra["period"][k]
+    sol = _simulate(eom, x0, orbits.parameter[k], T, 1e-11)
+    size = orbits.extra["state_max"][k] - orbits.extra["state_min"][k]
+    lateral = [1, 3, 5, 6]
+    assert np.max(np.abs(sol.y[lateral, -1] - x0[lateral]) / size[lateral]) < 1e-3
+
+
+@pytest.mark.slow
+def test_wing_rock_orbit_against_long_time_simulation(eom, first_orbits):
+    """A long simulation from near the trim converges onto the continued orbit: period and
+    roll amplitude within 0.1 %; so the orbit is stable, as its Floquet multipliers say."""
+    hopf, orbits = first_orbits
+    k = len(orbits) - 1
+    assert orbits.n_unstable[k] == 0
+    period = orbits.extra["period"][k]
+    phi_max = orbits.extra["state_max"][k, 6]
+    trim = trim_at_stabilator(eom, orbits.parameter[k])
+    x0 = trim.x.copy()
+    x0[1] += math.radians(0.5)
+    sol = _simulate(eom, x0, orbits.parameter[k], 900.0, 1e-10)
+    t = np.linspace(700, 900, 400001)
+    phi = sol.sol(t)[6]
+    up = np.flatnonzero((phi[:-1] < 0) & (phi[1:] >= 0))
+    crossings = t[up] - phi[up] * (t[up + 1] - t[up]) / (phi[up + 1] - phi[up])
+    sim_period = np.mean(np.diff(crossings))
+    assert abs(sim_period - period) / period < 1e-3
+    assert abs(phi.max() - phi_max) / phi_max < 1e-3
