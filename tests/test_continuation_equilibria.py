@@ -580,6 +580,14 @@ def test_branch_json_and_csv_round_trip(tmp_path):
     assert h1.index == h0.index and h1.parameter == h0.parameter and np.array_equal(h1.state, h0.state)
     assert np.array_equal(h1.data["eigenvector"], h0.data["eigenvector"])
     assert h1.data["lyapunov1"] == h0.data["lyapunov1"] and h1.data["criticality"] == h0.data["criticality"]
+    # a branch point read back from JSON still switches branch
+    pf = EquilibriumProblem(pitchfork, [0.0, 0.0], -1.0)
+    st = ContinuationSettings(ds=0.05, ds_max=0.2, p_min=-1.0, p_max=1.0)
+    b1 = continue_equilibria(pf, st)
+    b1.write_json(tmp_path / "p.json")
+    (bp,) = Branch.read_json(tmp_path / "p.json").points_of("bp")
+    b2 = switch_branch(pf, bp, st, direction=-1)
+    assert np.allclose(b2.states[:, 0], -np.sqrt(b2.parameter), atol=1e-8)
     br.write_csv(tmp_path / "b.csv")
     c = Branch.read_csv(tmp_path / "b.csv")
     assert c.state_names == br.state_names and c.parameter_name == "mu"

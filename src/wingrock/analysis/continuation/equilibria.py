@@ -947,17 +947,21 @@ def continue_both_ways(problem: EquilibriumProblem, settings: ContinuationSettin
     """Continue from the start point towards decreasing and increasing parameter and join the
     two halves into one branch ordered by increasing arclength from the decreasing end.
     ``progress`` is called for both halves. Units of the problem. ``stop_reason`` reads
-    ``"backward: ...; forward: ..."``."""
+    ``"backward: ...; forward: ..."``, or ``"interrupted"`` (then only the halves computed)."""
     back = continue_equilibria(problem, settings, -1, progress)
     if back.stop_reason == "interrupted":
         return back
     fwd = continue_equilibria(problem, settings, +1, progress)
-    return join_branches(back, fwd)
+    joined = join_branches(back, fwd)
+    if fwd.stop_reason == "interrupted":
+        joined.stop_reason = "interrupted"
+    return joined
 
 
 def join_branches(back: Branch, fwd: Branch) -> Branch:
     """Join two branches computed from the same start point in opposite senses: ``back``
-    reversed, then ``fwd`` without its (duplicate) first point."""
+    reversed, then ``fwd`` without its (duplicate) first point. Special-point indices are
+    renumbered; units unchanged (those of the problem)."""
     nb = len(back)
     idx_b = np.arange(nb)[::-1]
     states = np.concatenate([back.states[idx_b], fwd.states[1:]])

@@ -160,7 +160,8 @@ class CorrectorFailure(Exception):
 
 # ---------------------------------------------------------------------------- linear algebra
 def lu_solve_det(M: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, float]:
-    """Solve M z = rhs and return (z, det M); raises CorrectorFailure if M is singular."""
+    """Solve M z = rhs and return (z, det M) (units of M and rhs); raises CorrectorFailure if
+    M is singular."""
     lu, piv, info = lapack.dgetrf(M)
     if info > 0:
         raise CorrectorFailure("singular Jacobian (augmented matrix is exactly singular)")
@@ -175,7 +176,8 @@ def lu_solve_det(M: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, float]:
 
 
 def scaled_jacobian(A: np.ndarray, fp: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """J_y = [A, fp] diag(s): the n x (n+1) Jacobian with respect to scaled y = u / s."""
+    """J_y = [A, fp] diag(s): the n x (n+1) Jacobian with respect to scaled y = u / s (units of
+    f per scaled unit)."""
     n = A.shape[0]
     J = np.empty((n, n + 1))
     J[:, :n] = A * s[:n]
@@ -189,6 +191,7 @@ def tangent(J: np.ndarray, border: np.ndarray) -> tuple[np.ndarray, float]:
     Solves ``[[J], [border^T]] t = e_{n+1}``; returns ``tau = t / |t|`` (so ``border . tau > 0``)
     and ``det [[J], [tau^T]] = det [[J], [border^T]] * |t|`` (matrix determinant lemma), which
     is zero exactly where J is rank deficient (branch points) but not at folds.
+    All in scaled units (``tau`` is dimensionless in y = u / scale).
     """
     m = J.shape[1]
     M = np.empty((m, m))
@@ -219,6 +222,8 @@ def correct(problem: EquilibriumProblem, y0: np.ndarray, c: np.ndarray, gamma: f
     Converged when the scaled update is below ``settings.newton_tol`` (the Jacobian of the
     last iterate is returned, it differs from the one at the solution by O(newton_tol)).
     Raises CorrectorFailure (non-finite f, singular matrix, divergence, too many iterations).
+    ``y0``, ``c``, ``gamma`` and the result are in scaled units (``u = s * y`` in units of the
+    problem).
     """
     n = problem.n
     y = np.array(y0, dtype=float)
@@ -259,7 +264,8 @@ def correct(problem: EquilibriumProblem, y0: np.ndarray, c: np.ndarray, gamma: f
 
 def next_step(ds: float, iterations: int, settings: ContinuationSettings) -> float:
     """Step after a successful step: grow |ds| by ds_grow if the corrector needed at most
-    ``easy_iterations`` iterations, shrink it if it needed more than twice that; cap at ds_max."""
+    ``easy_iterations`` iterations, shrink it if it needed more than twice that; cap at ds_max.
+    Scaled arclength units, as ``settings.ds``."""
     a = abs(ds)
     if iterations <= settings.easy_iterations:
         a *= settings.ds_grow
