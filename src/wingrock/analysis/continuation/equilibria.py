@@ -315,12 +315,9 @@ def _analyze(ctx: _Ctx, a: _Point, b: _Point) -> _Analysis:
     for i in cplx_pos:
         events.append(_Event("hopf", "eig", i))
     for i in mixed:
-        if la[i].imag >= 0 or lb[i].imag >= 0:
-            # count a mixed pair once: skip the partner with negative imaginary part
-            partner = [j for j in mixed if j != i and abs(la[j] - np.conj(la[i])) < 1e-8 * (1 + abs(la[i]))]
-            if partner and la[i].imag < 0:
-                continue
-            events.append(_Event("stability_change", "eig", i))
+        # an eigenvalue that is real at one end of the step and complex at the other: one
+        # label per crossing eigenvalue (each changes n_unstable by one)
+        events.append(_Event("stability_change", "eig", i))
     if fold_change and not used_fold:
         events.append(_Event("fold", "tau_p", -1))
     if bp_change and not used_bp:
@@ -441,6 +438,11 @@ def _locate(ctx: _Ctx, a: _Point, b: _Point, an: _Analysis, ev: _Event) -> _Prob
         root = None
         if not probes or min(abs(pr.g) for pr in probes.values()) > 1e-6 * gscale:
             raise CorrectorFailure(f"location of {ev.kind} failed: {e}") from None
+    if root is not None and root not in probes:
+        # e.g. the test function is exactly 0 at an end point (a start on a Hopf point)
+        tr_ = min(max(root, min(xtol, 0.5)), 1.0 - min(xtol, 0.5))
+        probes[tr_] = probe(tr_)
+        root = tr_
     if not probes:
         probes[0.5] = probe(0.5)
     best = probes.get(root) if root is not None else None

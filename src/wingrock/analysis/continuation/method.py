@@ -46,7 +46,8 @@ class ContinuationSettings:
     x_min, x_max: optional per-state bounds (length n, +-inf allowed), same treatment.
     scale: optional n+1 characteristic magnitudes (states, then parameter): continuation
         works in ``u / scale``, so steps and tolerances are relative to these.
-    newton_tol: the corrector has converged when the (scaled) Newton update is below this.
+    newton_tol: the corrector has converged when the (scaled) Newton update is below
+        ``newton_tol * max(1, |y|_inf)``.
     newton_max_iter: maximum corrector iterations per step.
     ds_grow: factor applied to |ds| after an easy step (<= easy_iterations Newton iterations).
     ds_shrink: factor applied to |ds| after a failed or rejected step.
@@ -219,7 +220,7 @@ def correct(problem: EquilibriumProblem, y0: np.ndarray, c: np.ndarray, gamma: f
             s: np.ndarray, settings: ContinuationSettings) -> Corrected:
     """Newton on ``[f(s*y); c.y - gamma] = 0`` from the scaled guess y0.
 
-    Converged when the scaled update is below ``settings.newton_tol`` (the Jacobian of the
+    Converged when the scaled update is below ``settings.newton_tol * max(1, |y0|_inf)`` (the Jacobian of the
     last iterate is returned, it differs from the one at the solution by O(newton_tol)).
     Raises CorrectorFailure (non-finite f, singular matrix, divergence, too many iterations).
     ``y0``, ``c``, ``gamma`` and the result are in scaled units (``u = s * y`` in units of the
@@ -232,7 +233,7 @@ def correct(problem: EquilibriumProblem, y0: np.ndarray, c: np.ndarray, gamma: f
     M[-1] = c
     G = np.empty(m)
     prev = math.inf
-    tol = settings.newton_tol
+    tol = settings.newton_tol * max(1.0, float(np.max(np.abs(y))))
     for it in range(1, settings.newton_max_iter + 1):
         u = y * s
         F, A, fp = problem.residual_and_jacobian(u[:n], u[n])
