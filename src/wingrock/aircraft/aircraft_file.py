@@ -95,7 +95,7 @@ class _Reader:
         for k in data:
             if k not in allowed:
                 raise AircraftFileError(
-                    f"{self.source}: unknown key {prefix}{k!r}; expected one of "
+                    f"{self.source}: unknown key {prefix + k!r}; expected one of "
                     f"{', '.join(allowed)}")
 
     def number(self, value, key: str, expected: str) -> float:
