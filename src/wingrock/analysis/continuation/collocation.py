@@ -74,19 +74,28 @@ class NewtonFailure(Exception):
 
 @dataclass
 class Linearization:
-    """Residual and Jacobian of the full system at one X (see module docstring)."""
+    """Residual and Jacobian of the full system at one X (see module docstring).
 
+    The collocation part (blocks, d/dT, d/dp) depends on X only; the two dense rows (phase
+    condition, extra condition) can be replaced without new calls of f (`with_rows`).
+    """
+
+    X: np.ndarray
     G: np.ndarray  # residual, length n_unknowns
-    J: sp.csc_matrix  # Jacobian, square
     blocks: np.ndarray  # (NTST, NCOL*n, (NCOL+1)*n) collocation blocks d(colloc)/dU
-    f_gauss: np.ndarray  # (NTST, NCOL, n) f at the collocation points
-
+    colloc_vals: np.ndarray  # values of the collocation rows of J (blocks, dT, dp)
+    phase: np.ndarray
+    c: np.ndarray
+    J: sp.csc_matrix
     _lu: object | None = None
 
     @property
     def lu(self):
         if self._lu is None:
-            self._lu = spla.splu(self.J)
+            try:
+                self._lu = spla.splu(self.J, permc_spec="MMD_AT_PLUS_A")
+            except RuntimeError as exc:  # exactly singular
+                raise NewtonFailure("diverged", f"singular Jacobian ({exc})") from exc
         return self._lu
 
 
@@ -286,6 +295,27 @@ class Collocation:
         return A[0], fp[0]
 
     # ---------------------------------------------------------- the system
+    def residual(self, X: np.ndarray, phase: np.ndarray, c: np.ndarray, c0: float) -> np.ndarray:
+        """Residual only (one call of f at the collocation points)."""
+        U, T, p = self.split(X)
+        Ug = U[self.idx]
+        Z = np.einsum("ik,jkn->jin", self.L, Ug)
+        dZ = np.einsum("ik,jkn->jin", self.D, Ug) / self.h[:, None, None]
+        F = self.f_at(Z, p)
+        G = self._assemble_G(X, U, T, dZ, F, phase, c, c0)
+        if not np.all(np.isfinite(G)):
+            raise NewtonFailure("nan", f"f returned NaN/inf at p={p:.6g}")
+        return G
+
+    def _assemble_G(self, X, U, T, dZ, F, phase, c, c0) -> np.ndarray:
+        n = self.n
+        G = np.empty(self.n_unknowns)
+        G[: self._n_colloc] = (dZ - T * F).ravel()
+        G[self._n_colloc : self._n_colloc + n] = U[0] - U[-1]
+        G[self._row_phase] = phase @ X[: self.iT]
+        G[self._row_extra] = c @ X - c0
+        return G
+
     def linearize(
         self, X: np.ndarray, phase: np.ndarray, c: np.ndarray, c0: float
     ) -> Linearization:
@@ -297,11 +327,7 @@ class Collocation:
         dZ = np.einsum("ik,jkn->jin", self.D, Ug) / self.h[:, None, None]
         F, A, fp = self.f_and_jacobians(Z.reshape(-1, n), p)
         F = F.reshape(N, m, n)
-        G = np.empty(self.n_unknowns)
-        G[: self._n_colloc] = (dZ - T * F).ravel()
-        G[self._n_colloc : self._n_colloc + n] = U[0] - U[-1]
-        G[self._row_phase] = phase @ X[: self.iT]
-        G[self._row_extra] = c @ X - c0
+        G = self._assemble_G(X, U, T, dZ, F, phase, c, c0)
         if not np.all(np.isfinite(G)) or not np.all(np.isfinite(A)) or not np.all(np.isfinite(fp)):
             raise NewtonFailure("nan", f"f returned NaN/inf at p={p:.6g}")
         A = A.reshape(N, m, n, n)
@@ -309,24 +335,25 @@ class Collocation:
         blk = (self.D[None, :, None, :, None] / self.h[:, None, None, None, None]) * eye[
             None, None, :, None, :
         ] - T * self.L[None, :, None, :, None] * A[:, :, :, None, :]
-        vals = np.concatenate(
-            [
-                blk.ravel(),
-                -F.ravel(),
-                -T * fp.ravel(),
-                self._per_vals,
-                phase,
-                c,
-            ]
+        colloc_vals = np.concatenate([blk.ravel(), -F.ravel(), -T * fp.ravel()])
+        return Linearization(
+            X=X.copy(), G=G, blocks=blk.reshape(N, m * n, (m + 1) * n),
+            colloc_vals=colloc_vals, phase=phase, c=c,
+            J=self._assemble_J(colloc_vals, phase, c),
         )
-        rows = np.concatenate(
-            [self._blk_rows, self._Tp_rows, self._per_rows, self._dense_rows]
+
+    def with_rows(self, lin: Linearization, phase: np.ndarray, c: np.ndarray) -> Linearization:
+        """The same collocation Jacobian with other phase / extra rows (no call of f)."""
+        return Linearization(
+            X=lin.X, G=lin.G, blocks=lin.blocks, colloc_vals=lin.colloc_vals, phase=phase,
+            c=c, J=self._assemble_J(lin.colloc_vals, phase, c),
         )
-        cols = np.concatenate(
-            [self._blk_cols, self._Tp_cols, self._per_cols, self._dense_cols]
-        )
-        J = sp.csc_matrix((vals, (rows, cols)), shape=(self.n_unknowns, self.n_unknowns))
-        return Linearization(G=G, J=J, blocks=blk.reshape(N, m * n, (m + 1) * n), f_gauss=F)
+
+    def _assemble_J(self, colloc_vals, phase, c) -> sp.csc_matrix:
+        vals = np.concatenate([colloc_vals, self._per_vals, phase, c])
+        rows = np.concatenate([self._blk_rows, self._Tp_rows, self._per_rows, self._dense_rows])
+        cols = np.concatenate([self._blk_cols, self._Tp_cols, self._per_cols, self._dense_cols])
+        return sp.csc_matrix((vals, (rows, cols)), shape=(self.n_unknowns, self.n_unknowns))
 
     def newton(
         self,
@@ -336,21 +363,35 @@ class Collocation:
         c0: float,
         tol: float,
         max_iter: int,
+        lin0: Linearization | None = None,
     ) -> tuple[np.ndarray, Linearization, int]:
         """Newton's method; returns (X, linearization at X, iterations).
 
-        Converged when the Newton update is below tol * (1 + |value|) in every component
-        class (orbit, period, parameter) and the next residual is small.
+        The number of Jacobian re-evaluations during the iteration (not counting the one at
+        the solution) is left in `self.last_jacobians`.
+
+        With lin0 (e.g. the Jacobian at the previous point of the branch) the iteration starts
+        as a chord method: only the residual is evaluated (one call of f on the mesh instead of
+        2n+3 for the Jacobian) while the update contracts by at least a factor 2 per
+        iteration; otherwise the Jacobian is re-evaluated at the current iterate (Newton).
+        Converged when the update is below tol * (1 + |value|) in every component class
+        (orbit, period, parameter); the linearisation at the solution is then computed (it
+        gives the tangent and the Floquet multipliers).
         """
         X = np.array(X0, float)
+        if lin0 is not None:
+            lin = self.with_rows(lin0, phase, c)
+            G = self.residual(X, phase, c, c0)
+            fresh = False
+        else:
+            lin = self.linearize(X, phase, c, c0)
+            G = lin.G
+            fresh = True
         prev = np.inf
         scale_u = 1.0 + np.max(np.abs(X[: self.iT]))
+        self.last_jacobians = 0 if lin0 is not None else 1
         for it in range(1, max_iter + 1):
-            lin = self.linearize(X, phase, c, c0)
-            try:
-                dX = lin.lu.solve(-lin.G)
-            except RuntimeError as exc:  # singular matrix
-                raise NewtonFailure("diverged", f"singular Jacobian ({exc})") from exc
+            dX = lin.lu.solve(-G)
             if not np.all(np.isfinite(dX)):
                 raise NewtonFailure("diverged", "non-finite Newton step")
             X = X + dX
@@ -362,10 +403,17 @@ class Collocation:
             if not np.isfinite(X[self.iT]) or X[self.iT] <= 0:
                 raise NewtonFailure("diverged", "period became non-positive")
             if err < tol:
-                lin = self.linearize(X, phase, c, c0)
-                return X, lin, it
-            if it >= 3 and err > 2.0 * prev:
+                return X, self.linearize(X, phase, c, c0), it
+            if fresh and it >= 3 and err > 2.0 * prev:
                 raise NewtonFailure("diverged", f"Newton diverging (update {err:.3g})")
+            if err <= 0.5 * prev:  # contracting: keep the Jacobian (chord step)
+                G = self.residual(X, phase, c, c0)
+                fresh = False
+            else:  # Newton step with the Jacobian at the current iterate
+                lin = self.linearize(X, phase, c, c0)
+                G = lin.G
+                fresh = True
+                self.last_jacobians += 1
             prev = err
         raise NewtonFailure("diverged", f"no convergence in {max_iter} Newton iterations")
 
@@ -387,12 +435,13 @@ class Collocation:
         times = (self.mesh[:-1, None] + self.h[:, None] * s[None, :]).ravel()
         return times, vals
 
-    def adapted_mesh(self, U: np.ndarray, floor: float = 0.02) -> np.ndarray:
-        """New mesh equidistributing |u^(NCOL+1)|^(1/(NCOL+1)) (AUTO's indicator).
+    def mesh_density(self, U: np.ndarray, floor: float = 0.02) -> np.ndarray:
+        """Per-interval density |u^(NCOL+1)|^(1/(NCOL+1)) (AUTO's indicator), with a floor.
 
         The NCOL-th derivative is constant on each interval (NCOL-th difference of the nodes);
         the (NCOL+1)-th is approximated by the jumps of the NCOL-th at the mesh points.
-        A small floor (fraction of the mean density) keeps intervals from growing unboundedly.
+        The floor (fraction of the mean density) keeps intervals from growing unboundedly.
+        Returns None when the indicator is unusable (zero or not finite).
         """
         m = self.m
         coeff = np.array([(-1) ** (m - k) * comb(m, k) for k in range(m + 1)], float)
@@ -403,8 +452,22 @@ class Collocation:
         q = np.sqrt(np.sum((q * np.sqrt(self.state_weights)) ** 2, axis=1))
         rho = q ** (1.0 / (m + 1))
         if not np.all(np.isfinite(rho)) or np.max(rho) <= 0:
+            return None
+        return rho + floor * np.mean(rho)
+
+    def equidistribution_ratio(self, U: np.ndarray, floor: float = 0.02) -> float:
+        """max / mean of the per-interval shares rho_j h_j of the current mesh (1 = ideal)."""
+        rho = self.mesh_density(U, floor)
+        if rho is None:
+            return 1.0
+        share = rho * self.h
+        return float(np.max(share) / np.mean(share))
+
+    def adapted_mesh(self, U: np.ndarray, floor: float = 0.02) -> np.ndarray:
+        """New mesh equidistributing the density of `mesh_density`."""
+        rho = self.mesh_density(U, floor)
+        if rho is None:
             return self.mesh.copy()
-        rho = rho + floor * np.mean(rho)
         E = np.concatenate([[0.0], np.cumsum(rho * self.h)])
         new = np.interp(np.linspace(0.0, E[-1], self.N + 1), E, self.mesh)
         new[0], new[-1] = 0.0, 1.0

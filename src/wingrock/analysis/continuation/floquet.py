@@ -26,12 +26,21 @@ from dataclasses import dataclass
 import numpy as np
 
 
-def transfer_matrices(blocks: np.ndarray, n: int) -> np.ndarray:
-    """Per-interval transfer matrices (N, n, n) from the collocation blocks (N, m n, (m+1) n)."""
+def transfer_matrices(
+    blocks: np.ndarray, n: int, dT: np.ndarray | None = None
+) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
+    """Per-interval transfer matrices (N, n, n) from the collocation blocks (N, m n, (m+1) n).
+
+    With dT (N, m n), the derivative of the collocation equations with respect to the
+    period, also returns the responses (N, n): du(t_j+1)/dT with u(t_j) held fixed.
+    """
     C0 = blocks[:, :, :n]
     rest = blocks[:, :, n:]
-    Y = np.linalg.solve(rest, -C0)
-    return Y[:, -n:, :]
+    if dT is None:
+        Y = np.linalg.solve(rest, -C0)
+        return Y[:, -n:, :]
+    Y = np.linalg.solve(rest, -np.concatenate([C0, dT[:, :, None]], axis=2))
+    return Y[:, -n:, :n], Y[:, -n:, n]
 
 
 @dataclass
@@ -50,35 +59,85 @@ def _householder_with_first(v: np.ndarray) -> np.ndarray:
 
 
 def floquet_multipliers(
-    transfers: np.ndarray, flow: np.ndarray, max_factor_norm: float = 1e3
+    transfers: np.ndarray,
+    flow: np.ndarray,
+    period_responses: np.ndarray | None = None,
+    scale: np.ndarray | None = None,
+    max_factor_norm: float = 1e3,
+    max_spectral_radius: float = 1e4,
 ) -> FloquetResult:
     """Multipliers from transfer matrices (N, n, n) and flow directions at the mesh points.
 
     flow: (N+1, n) (or (N, n)), f(u(t_j), p) at mesh point j (any nonzero scaling).
+    period_responses: (N, n) from `transfer_matrices` with dT (enables the bordered deflation).
+    scale: (n,) typical magnitudes of the states; the computation is done in the variables
+        x_i / scale_i (a similarity: the multipliers do not change, the conditioning of the
+        deflation and the grouping criterion become independent of the units).
     Returns the n multipliers, the trivial one first, the others by decreasing modulus.
 
-    The transfer matrices are grouped into K factors P_g of norm <= max_factor_norm (K = 1
-    for mildly unstable orbits: then this is just the eigenvalue problem of the monodromy
-    matrix).  For K > 1 the multipliers are obtained from the lifted cyclic matrix C (block
-    P_g-1 in block row g, P_K-1 in block row 0), whose eigenvalues are the K-th roots of the
-    multipliers: C has entries of moderate size, so multipliers of very different magnitudes
-    (1e-30 and 1e+20, near a homoclinic orbit) are all obtained to good relative accuracy
-    (this is the idea of the periodic Schur decomposition).  One root per multiplier is kept:
-    the one in the sector |arg| <= pi / K.
+    When the spectral radius of the monodromy matrix is at most max_spectral_radius, K = 1:
+    the eigenvalue problem of the monodromy matrix itself, and the trivial multiplier is
+    removed by the *bordered* deflation: the nontrivial multipliers are the roots of
+    det [[M - mu I, b], [v^T, 0]] (b = du(1)/dT, v the flow direction at t = 0), i.e. the
+    eigenvalues of Q^T (I - b v^T / v^T b) M Q on the complement Q of v.  For the exact flow
+    b is parallel to v and this is the plain deflation; for the discretised orbit it makes a
+    multiplier pass +1 where the discrete condensed system [M - I, b] loses rank, i.e. at the
+    folds of the discrete branch.  Otherwise the transfer matrices are grouped into K
+    factors of norm <= max_factor_norm and the lifted cyclic matrix is used (module
+    docstring), with the orthogonal deflation of the lifted flow direction.
+    The reported trivial multiplier is the eigenvalue closest to the Rayleigh quotient of the
+    flow direction (its distance from 1 measures the discretisation error).
     """
     N, n, _ = transfers.shape
     flow = np.asarray(flow, float)
+    if scale is not None:
+        d = np.asarray(scale, float)
+        transfers = transfers / d[None, :, None] * d[None, None, :]
+        flow = flow / d
+        if period_responses is not None:
+            period_responses = period_responses / d
+    M = _product(list(transfers))
+    finite = bool(np.all(np.isfinite(M)))
+    ev_M = np.linalg.eigvals(M) if finite else np.full(n, np.nan + 0j)
+    rho = float(np.max(np.abs(ev_M))) if finite else np.inf
+    v0 = flow[0]
+    vnorm = np.linalg.norm(v0)
+    if not (vnorm > 0 and np.isfinite(vnorm)):
+        # degenerate orbit (an equilibrium): no deflation possible
+        mu = ev_M[np.argsort(np.abs(ev_M - 1.0))]
+        return FloquetResult(multipliers=mu.astype(complex), defect=np.nan, n_factors=1)
+    if rho <= max_spectral_radius:
+        vh = v0 / vnorm
+        defect = float(np.linalg.norm(M @ vh - vh))
+        rq = vh @ M @ vh
+        trivial = complex(ev_M[np.argmin(np.abs(ev_M - rq))])
+        if n == 1:
+            return FloquetResult(np.array([trivial], complex), defect, 1)
+        Q = _householder_with_first(v0)
+        Qp = Q[:, 1:]
+        Mp = Qp.T @ M @ Qp
+        if period_responses is not None:
+            b = np.zeros(n)
+            for j in range(N):
+                b = transfers[j] @ b + period_responses[j]
+            vb = float(vh @ b)
+            if np.isfinite(vb) and abs(vb) > 1e-6 * np.linalg.norm(b):
+                Mp = Mp - np.outer(Qp.T @ b, vh @ M @ Qp) / vb
+        mu = np.linalg.eigvals(Mp).astype(complex)
+        mu = mu[np.lexsort((-mu.imag, -np.abs(mu)))]
+        return FloquetResult(np.concatenate([[trivial], mu]), defect, 1)
+    # strongly unstable orbit: lifted cyclic matrix of K factors of moderate norm
     bounds = [0]
     factors = []
     P = np.eye(n)
     for j in range(N):
-        Q = transfers[j] @ P
-        if j > bounds[-1] and np.linalg.norm(Q, 2) > max_factor_norm:
+        Qj = transfers[j] @ P
+        if j > bounds[-1] and np.linalg.norm(Qj) > max_factor_norm:
             factors.append(P)
             bounds.append(j)
             P = transfers[j].copy()
         else:
-            P = Q
+            P = Qj
     factors.append(P)
     K = len(factors)
     nK = n * K
@@ -88,28 +147,22 @@ def floquet_multipliers(
         C[g * n : (g + 1) * n, (g - 1) * n : g * n] = factors[g - 1]
     z = np.concatenate([flow[b] for b in bounds])
     znorm = np.linalg.norm(z)
-    if znorm == 0 or not np.isfinite(znorm):
-        # degenerate orbit (an equilibrium): no deflation possible
-        lam = np.linalg.eigvals(C)
-        mu = _roots_to_multipliers(lam, K, n)
-        if mu is None:
-            mu = np.linalg.eigvals(_product(factors))
-        mu = mu[np.argsort(np.abs(mu - 1.0))]
-        return FloquetResult(multipliers=mu.astype(complex), defect=np.nan, n_factors=K)
     defect = float(np.linalg.norm(C @ z - z) / znorm)
     V = _householder_with_first(z)
     Ct = V.T @ C @ V
-    trivial = complex(Ct[0, 0] ** K)
+    all_mu = _roots_to_multipliers(np.linalg.eigvals(C), K, n)
+    rq = Ct[0, 0] ** K
+    if all_mu is not None:
+        trivial = complex(all_mu[np.argmin(np.abs(all_mu - rq))])
+    else:
+        trivial = complex(rq)
     if n == 1:
         return FloquetResult(np.array([trivial], complex), defect, K)
-    lam = np.linalg.eigvals(Ct[1:, 1:])
-    mu = _roots_to_multipliers(lam, K, n - 1)
+    mu = _roots_to_multipliers(np.linalg.eigvals(Ct[1:, 1:]), K, n - 1)
     if mu is None:  # root selection failed: fall back to the product (less accurate)
-        M = _product(factors)
-        ev = np.linalg.eigvals(M)
-        k = int(np.argmin(np.abs(ev - 1.0)))
-        trivial = complex(ev[k])
-        mu = np.delete(ev, k)
+        k = int(np.argmin(np.abs(ev_M - 1.0)))
+        trivial = complex(ev_M[k])
+        mu = np.delete(ev_M, k)
     mu = mu[np.lexsort((-mu.imag, -np.abs(mu)))]
     return FloquetResult(
         multipliers=np.concatenate([[trivial], mu]).astype(complex),

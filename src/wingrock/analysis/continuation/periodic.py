@@ -61,8 +61,11 @@ class PeriodicSettings:
         Gauss-Legendre; polynomial degree NCOL).
     Step control (pseudo-arclength, in the norm described in the module docstring)
         ds: first step; ds_min: stop when a failing step must go below it; ds_max: largest
-        step. step_grow / step_shrink: factors after easy (<= fast_newton iterations) /
-        hard (>= slow_newton iterations) steps; failed steps are halved.
+        step. step_grow / step_shrink: factors after easy (<= fast_newton iterations and at most
+        one Jacobian evaluation) / hard (>= slow_newton iterations or >= 3 Jacobian
+        evaluations) steps; failed steps are halved.  The corrector starts as a chord method
+        with the Jacobian of the previous point (see Collocation.newton), so iterations are
+        cheap (one batched call of f each) and their number is larger than for Newton.
         parameter_weight, period_weight: theta_p, theta_T of the norm; state_weights: optional
         per-state weights w (length n) of the orbit part.
     Stops
@@ -77,7 +80,9 @@ class PeriodicSettings:
         newton_tol: relative update size at convergence; newton_max_iter: iterations.
     Mesh
         adapt_every: re-mesh every k accepted steps (0: fixed mesh); mesh_floor: fraction of
-        the mean mesh density added everywhere (keeps flat parts resolved).
+        the mean mesh density added everywhere (keeps flat parts resolved);
+        remesh_ratio: re-mesh only when the largest share of the error indicator on the current
+        mesh exceeds this multiple of the mean share (1 = perfectly equidistributed).
     Stability and detection
         stability_tol: a multiplier counts as outside the unit circle when |mu| > 1 + tol.
         detect_special_points: detect and locate special points.
@@ -101,17 +106,18 @@ class PeriodicSettings:
     period_max: float = math.inf
     initial_amplitude: float = 1e-3
     newton_tol: float = 1e-9
-    newton_max_iter: int = 10
+    newton_max_iter: int = 15
     adapt_every: int = 3
     mesh_floor: float = 0.02
+    remesh_ratio: float = 1.2
     parameter_weight: float = 1.0
     period_weight: float = 1.0
     state_weights: tuple[float, ...] | None = None
     step_grow: float = 1.5
     step_shrink: float = 0.5
-    fast_newton: int = 3
-    slow_newton: int = 6
-    stability_tol: float = 1e-6
+    fast_newton: int = 7
+    slow_newton: int = 12
+    stability_tol: float = 0.0
     detect_special_points: bool = True
     locate_tol: float = 1e-9
     max_locate_iter: int = 40
@@ -147,6 +153,7 @@ class PeriodicSettings:
         need(self.period_weight >= 0, "period_weight must be >= 0")
         need(self.stability_tol >= 0, "stability_tol must be >= 0")
         need(self.mesh_floor >= 0, "mesh_floor must be >= 0")
+        need(self.remesh_ratio >= 1, "remesh_ratio must be >= 1")
         if self.state_weights is not None:
             w = np.asarray(self.state_weights, float)
             need(w.ndim == 1 and np.all(w > 0) and np.all(np.isfinite(w)),
@@ -165,10 +172,12 @@ class _Pt:
     mesh: np.ndarray
     s: float = 0.0  # arclength from the base of the current step
     iters: int = 0
+    jacobians: int = 0  # Jacobian evaluations of the corrector (the one at the solution excluded)
     nu: int = 0
     n_gt1: int = 0
     n_ltm1: int = 0
     phase: np.ndarray | None = field(default=None, repr=False)
+    lin: object | None = field(default=None, repr=False)  # linearisation at X (while needed)
 
 
 class _Engine:
@@ -205,9 +214,13 @@ class _Engine:
         tau /= self.wnorm(tau)
         U, T, p = c.split(X)
         flow = c.f_at(U[:: c.m], p)
-        fr = floquet_multipliers(transfer_matrices(lin.blocks, c.n), flow)
+        N, m, n = c.N, c.m, c.n
+        dT = lin.colloc_vals[lin.blocks.size : lin.blocks.size + N * m * n].reshape(N, m * n)
+        transfers, tresp = transfer_matrices(lin.blocks, n, dT)
+        scale = 1.0 + np.max(np.abs(U), axis=0)
+        fr = floquet_multipliers(transfers, flow, period_responses=tresp, scale=scale)
         pt = _Pt(X=X.copy(), tau=tau, mu=fr.multipliers, defect=fr.defect,
-                 mesh=c.mesh.copy(), s=s, iters=iters)
+                 mesh=c.mesh.copy(), s=s, iters=iters, lin=lin)
         self.classify_stability(pt)
         return pt
 
@@ -232,9 +245,12 @@ class _Engine:
         c0 = float(c @ base.X + ds)
         X0 = base.X + ds * base.tau if guess is None else guess
         X, lin, it = self.coll.newton(
-            X0, self.phase_of(base), c, c0, self.s.newton_tol, self.s.newton_max_iter
+            X0, self.phase_of(base), c, c0, self.s.newton_tol, self.s.newton_max_iter,
+            lin0=base.lin,
         )
-        return self.analyze(X, lin, s=ds, iters=it)
+        pt = self.analyze(X, lin, s=ds, iters=it)
+        pt.jacobians = self.coll.last_jacobians
+        return pt
 
     def substep(self, base: _Pt, s: float) -> _Pt | None:
         try:
@@ -251,7 +267,7 @@ class _Engine:
         row[c.ip] = 1.0
         try:
             X, _, it = c.newton(X0, self.phase_of(base), row, bound,
-                                self.s.newton_tol, self.s.newton_max_iter)
+                                self.s.newton_tol, self.s.newton_max_iter, lin0=base.lin)
             cw = self.wvec(base.tau)
             lin = c.linearize(X, self.phase_of(base), cw, float(cw @ X))
             pt = self.analyze(X, lin, s=float(cw @ (X - base.X)), iters=it)
@@ -261,27 +277,26 @@ class _Engine:
         return pt
 
     def remesh(self, pt: _Pt) -> _Pt:
-        """Adapt the mesh to pt and re-converge it there (returns pt unchanged on failure)."""
+        """Working copy of pt on a mesh adapted to it (pt itself when no change is needed).
+
+        The new mesh is adopted when the current one is off equidistribution by more than
+        ``remesh_ratio`` (largest share of the error indicator / mean share).  The orbit and
+        the tangent are interpolated; pt keeps its own mesh, orbit and multipliers (they are
+        what the branch reports), the copy is the base of the next step.
+        """
         c = self.coll
         U, T, p = c.split(pt.X)
-        new_mesh = c.adapted_mesh(U, floor=self.s.mesh_floor)
-        if np.max(np.abs(new_mesh - c.mesh)) < 1e-3 / c.N:
+        if c.equidistribution_ratio(U, self.s.mesh_floor) <= self.s.remesh_ratio:
             return pt
-        old_mesh = c.mesh.copy()
+        new_mesh = c.adapted_mesh(U, floor=self.s.mesh_floor)
         U_new, _ = c.remeshed(U, new_mesh)
         tU, _ = c.remeshed(pt.tau[: c.iT].reshape(c.n_nodes, c.n), new_mesh)
         c.set_mesh(new_mesh)
-        X = c.pack(U_new, T, p)
         tau = c.pack(tU, pt.tau[c.iT], pt.tau[c.ip])
         tau /= self.wnorm(tau)
-        cw = self.wvec(tau)
-        try:
-            Xc, lin, it = c.newton(X, c.phase_vector(U_new), cw, float(cw @ X),
-                                   self.s.newton_tol, self.s.newton_max_iter)
-        except NewtonFailure:
-            c.set_mesh(old_mesh)
-            return pt
-        return self.analyze(Xc, lin, iters=it)
+        pt.lin = None  # not valid on the new mesh
+        return replace(pt, X=c.pack(U_new, T, p), tau=tau, mesh=new_mesh.copy(), phase=None,
+                       lin=None)
 
     # ------------------------------------------------------------ detection
     def _flags(self, a: _Pt, b: _Pt):
@@ -547,6 +562,7 @@ def _run(
     s = eng.s
     c = eng.coll
     pts: list[_Pt] = [first]
+    base = first  # base of the next step (a re-meshed working copy of pts[-1] after re-meshing)
     specials: list[SpecialPoint] = []
     stop = ""
     ds = s.ds
@@ -563,7 +579,6 @@ def _run(
             if len(pts) >= s.max_points:
                 stop = "max_points"
                 break
-            base = pts[-1]
             base.s = 0.0
             try:
                 new = eng.step(base, ds)
@@ -596,7 +611,9 @@ def _run(
                 for kind, pt, a, b in eng.detect(base, base, new, new.s):
                     specials.append(eng.special_point(kind, pt, a, b, len(pts) - 1))
             new.s = 0.0
+            base.lin = None  # free the Jacobian of the previous point
             pts.append(new)
+            base = new
             if progress is not None:
                 progress(len(pts) - 1, float(new.X[c.ip]), float(new.X[c.iT]), new.nu)
             if stop:
@@ -605,14 +622,14 @@ def _run(
                 stop = (f"period blow-up: approaching a homoclinic orbit (period "
                         f"{new.X[c.iT]:.6g} > period_max {s.period_max:.6g})")
                 break
-            if new.iters <= s.fast_newton:
+            if new.iters <= s.fast_newton and new.jacobians <= 1:
                 ds = min(ds * s.step_grow, s.ds_max)
-            elif new.iters >= s.slow_newton:
+            elif new.iters >= s.slow_newton or new.jacobians >= 3:
                 ds = max(ds * s.step_shrink, s.ds_min)
             since_remesh += 1
             if s.adapt_every and since_remesh >= s.adapt_every:
                 since_remesh = 0
-                pts[-1] = eng.remesh(new)
+                base = eng.remesh(new)
     except KeyboardInterrupt:
         stop = "interrupted"
     return _branch_from(eng, pts, specials, stop, state_names, parameter_name, label)
