@@ -627,7 +627,6 @@ class _Builder:
 # ----------------------------------------------------------------------------- main loop
 def _bound_crossing(ctx: _Ctx, a: _Point, b: _Point) -> tuple[float, int, float, str] | None:
     """First bound crossed on the chord a -> b: (t, coordinate, bound value, name) or None."""
-    st = ctx.settings
     n = ctx.n
     if ctx.unbounded:
         return None

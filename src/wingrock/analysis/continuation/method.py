@@ -39,10 +39,11 @@ class ContinuationSettings:
     """Settings of the equilibrium continuation (all lengths in scaled units of the problem).
 
     ds: initial step in (scaled) arclength; ds_min, ds_max: bounds on |ds|. A step that fails
-        is halved (``ds_shrink``); when it would go below ds_min the branch ends.
+        or is rejected is shortened by ``ds_shrink``; when it would go below ds_min the branch
+        ends. ds_min is also the shortest step used to separate special points: events
+        closer together than that are still all labelled, in the same step.
     max_points: the branch ends after this many points (start point included).
-    p_min, p_max: the branch ends at the first point beyond these (that point is moved onto
-        the bound exactly).
+    p_min, p_max: parameter bounds; the branch ends with its last point exactly on the bound.
     x_min, x_max: optional per-state bounds (length n, +-inf allowed), same treatment.
     scale: optional n+1 characteristic magnitudes (states, then parameter): continuation
         works in ``u / scale``, so steps and tolerances are relative to these.
@@ -55,7 +56,7 @@ class ContinuationSettings:
         predictor is rejected (guards against jumping to another branch).
     max_angle: maximum angle (rad) between consecutive tangents; larger turns are rejected.
     max_eigenvalue_change: the next step is shortened so that no eigenvalue is predicted to
-        move by more than this fraction of the spectral radius in one step.
+        move by more than this fraction of the largest spectral radius met on the branch.
     location_tol: special points are located to this (scaled) arclength, so the parameter is
         within location_tol of the true value too.
     location_max_iter: maximum root-finding iterations per special point.
