@@ -416,6 +416,10 @@ def test_stays_on_its_own_branch_next_to_a_curved_neighbour():
         return ((x[..., 0] - c) * (x[..., 0] - c - 0.01))[..., None]
 
     prob = EquilibriumProblem(f, [0.0], 0.0)
+    # straight parallel branches x = p and x = p + 0.01
+    lin = EquilibriumProblem(lambda x, p: ((x[..., 0] - p) * (x[..., 0] - p - 0.01))[..., None], [0.0], 0.0)
+    bl = continue_equilibria(lin, ContinuationSettings(ds=1.0, ds_max=5.0, p_max=20.0))
+    assert np.max(np.abs(bl.states[:, 0] - bl.parameter)) < 1e-9 and bl.special_points == []
     for st in (ContinuationSettings(ds=0.5, ds_max=0.5, p_max=3.0),
                ContinuationSettings(ds=0.5, ds_max=0.5, p_max=3.0, easy_iterations=15, newton_max_iter=40)):
         br = continue_equilibria(prob, st)

@@ -326,9 +326,6 @@ def _analyze(ctx: _Ctx, a: _Point, b: _Point) -> _Analysis:
 
 
 # ----------------------------------------------------------------------------- location
-_STATS: dict[str, int] = {}  # counters for diagnostics and tests (not used by the algorithm)
-
-
 class _Jump(Exception):
     """The test function jumped instead of passing through zero: the step changed branch."""
 
@@ -448,8 +445,6 @@ def _locate(ctx: _Ctx, a: _Point, b: _Point, an: _Analysis, ev: _Event) -> _Prob
     best = probes.get(root) if root is not None else None
     if best is None:
         best = min(probes.values(), key=lambda pr: abs(pr.g))
-    _STATS["location_probes"] = _STATS.get("location_probes", 0) + len(probes)
-    _STATS["locations"] = _STATS.get("locations", 0) + 1
     # A smooth test function is tiny at its root; one that jumps stays large on both sides
     ts = np.array(sorted(probes))
     gs = np.array([probes[t].g for t in ts])
