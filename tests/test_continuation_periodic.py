@@ -222,6 +222,30 @@ def test_lorenz_homoclinic_period_blow_up():
     np.testing.assert_allclose(T[0], T_h, rtol=1e-3)
     assert np.all(br.n_unstable == 1)  # the orbits born at the subcritical Hopf are saddles
     assert_every_stability_change_labelled(br)
+    # the adaptive mesh has concentrated on the fast excursion away from the saddle
+    h_last = np.diff(br.extra["mesh"][-1])
+    assert h_last.min() < 0.3 / st.ntst and h_last.max() > 2.0 / st.ntst
+    np.testing.assert_allclose(np.diff(br.extra["mesh"][0]), 1.0 / st.ntst)
+
+
+def test_adaptive_mesh_accuracy_near_homoclinic():
+    """Lorenz orbit at rho = 13.94 (period ~3.2, sharp excursion): 40 adaptive intervals give
+    the period of a 120-interval computation to 1e-7, a fixed uniform mesh only to ~1e-4."""
+    sigma, beta = 10.0, 8.0 / 3.0
+    rho_h = 470.0 / 19.0
+    e = np.sqrt(beta * (rho_h - 1))
+    hopf = SpecialPoint("hopf", 0, np.array([e, e, rho_h - 1]), rho_h, {})
+    periods = {}
+    for ntst, adapt in [(40, 3), (40, 0), (120, 3)]:
+        st = PeriodicSettings(ds=0.1, ds_max=2.0, p_min=13.94, ntst=ntst, adapt_every=adapt)
+        br = continue_periodic_from_hopf(lorenz(sigma, beta), hopf, st)
+        assert br.stop_reason.startswith("parameter bound") and br.parameter[-1] == 13.94
+        periods[ntst, adapt] = br.extra["period"][-1]
+        if (ntst, adapt) == (40, 3):
+            assert br.extra["trivial_multiplier_error"][-1] < 1e-5
+    ref = periods[120, 3]
+    assert abs(periods[40, 3] - ref) < 1e-7 * ref  # measured 1.1e-8
+    assert abs(periods[40, 0] - ref) > 1e-6 * ref  # measured 2.0e-5: adaptivity matters
 
 
 # ------------------------------------------------------------- against simulation
@@ -359,6 +383,50 @@ def test_bp_cycle_pitchfork_of_cycles():
     assert br.parameter[k] < c < br.parameter[k + 1]
     assert np.all(br.n_unstable[: k + 1] == 1) and np.all(br.n_unstable[k + 1 :] == 0)
     assert np.all(np.diff(br.parameter) > 0)  # the parameter does not turn back
+    assert_every_stability_change_labelled(br)
+
+
+def test_rossler_first_period_doubling():
+    """Rossler y' = x + a y, a = b = 0.2: the period-1 cycle (continued from a rough time
+    simulation at c = 2.5) doubles its period near c = 2.8324 (literature ~2.83); the
+    multiplier at the located point is checked by integrating the variational equations."""
+    a = b = 0.2
+
+    def f(x, c):
+        c = np.asarray(c)
+        X, Y, Z = x[..., 0], x[..., 1], x[..., 2]
+        return np.stack([-Y - Z, X + a * Y, b + Z * (X - c)], axis=-1)
+
+    def ev(t, x):
+        return x[1]
+
+    ev.direction = 1
+    sol = solve_ivp(lambda t, x: f(x, 2.5), (0, 120), [1.0, 1.0, 0.0], rtol=1e-8, atol=1e-8,
+                    events=ev, dense_output=True)
+    te = sol.t_events[0]
+    T0 = te[-1] - te[-2]
+    ts = np.linspace(0, T0, 80, endpoint=False)
+    st = PeriodicSettings(ds=0.05, ds_max=0.3, p_max=3.2)
+    br = continue_periodic(f, sol.sol(te[-2] + ts).T, T0, 2.5, st, times=ts,
+                           parameter_name="c")
+    assert br.stop_reason.startswith("parameter bound")
+    assert [sp.kind for sp in br.special_points] == ["period_doubling"]
+    pd = br.special_points[0]
+    assert abs(pd.parameter - 2.8324) < 1e-3
+    assert abs(pd.data["multiplier"] + 1) < 1e-8
+    k = pd.index
+    assert np.all(br.n_unstable[: k + 1] == 0) and np.all(br.n_unstable[k + 1 :] == 1)
+    c, T, x0 = pd.parameter, pd.data["period"], pd.state
+
+    def var(t, wv):
+        x, P = wv[:3], wv[3:].reshape(3, 3)
+        A = np.array([[0, -1, -1], [1, a, 0], [x[2], 0, x[0] - c]])
+        return np.concatenate([f(x, c), (A @ P).ravel()])
+
+    s2 = solve_ivp(var, (0, T), np.concatenate([x0, np.eye(3).ravel()]), method="DOP853",
+                   rtol=1e-12, atol=1e-12)
+    mu = np.linalg.eigvals(s2.y[3:, -1].reshape(3, 3))
+    assert np.min(np.abs(mu + 1)) < 1e-7  # independent check: -1 is a multiplier there
     assert_every_stability_change_labelled(br)
 
 

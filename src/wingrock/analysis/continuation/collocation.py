@@ -23,7 +23,7 @@ state and parameter Jacobians) at all NTST * NCOL collocation points in a single
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from math import comb
 from typing import Callable
 
@@ -77,7 +77,8 @@ class Linearization:
     """Residual and Jacobian of the full system at one X (see module docstring).
 
     The collocation part (blocks, d/dT, d/dp) depends on X only; the two dense rows (phase
-    condition, extra condition) can be replaced without new calls of f (`with_rows`).
+    condition, extra condition) can be replaced without new calls of f (`with_rows`), and
+    then without a new factorisation (rank-2 Woodbury update of the old one).
     """
 
     X: np.ndarray
@@ -86,8 +87,15 @@ class Linearization:
     colloc_vals: np.ndarray  # values of the collocation rows of J (blocks, dT, dp)
     phase: np.ndarray
     c: np.ndarray
-    J: sp.csc_matrix
+    coll: "Collocation" = field(repr=False)
+    _J: sp.csc_matrix | None = None
     _lu: object | None = None
+
+    @property
+    def J(self) -> sp.csc_matrix:
+        if self._J is None:
+            self._J = self.coll._assemble_J(self.colloc_vals, self.phase, self.c)
+        return self._J
 
     @property
     def lu(self):
@@ -97,6 +105,25 @@ class Linearization:
             except RuntimeError as exc:  # exactly singular
                 raise NewtonFailure("diverged", f"singular Jacobian ({exc})") from exc
         return self._lu
+
+
+class _RowUpdatedLU:
+    """Solver for J + E D (rows r1, r2 of J replaced) from a factorisation of J (Woodbury)."""
+
+    def __init__(self, lu, rows: np.ndarray, delta: np.ndarray):
+        self.inner = lu
+        E = np.zeros((delta.shape[1], len(rows)))
+        E[rows, np.arange(len(rows))] = 1.0
+        self.Z = lu.solve(E)
+        self.delta = delta
+        self.S = np.eye(len(rows)) + delta @ self.Z
+
+    def well_conditioned(self) -> bool:
+        return bool(np.all(np.isfinite(self.S)) and np.linalg.cond(self.S) < 1e8)
+
+    def solve(self, r: np.ndarray) -> np.ndarray:
+        y = self.inner.solve(r)
+        return y - self.Z @ np.linalg.solve(self.S, self.delta @ y)
 
 
 class Collocation:
@@ -222,7 +249,12 @@ class Collocation:
 
     # --------------------------------------------------------- model calls
     def _call_f(self, x: np.ndarray, p: np.ndarray) -> np.ndarray:
-        out = np.asarray(self.f(x, p), dtype=float)
+        try:
+            out = np.asarray(self.f(x, p), dtype=float)
+        except (KeyboardInterrupt, NewtonFailure):
+            raise
+        except Exception as exc:  # noqa: BLE001 - reported as a stop reason, points kept
+            raise NewtonFailure("error", f"f raised {type(exc).__name__}: {exc}") from exc
         if out.shape != x.shape:
             out = np.broadcast_to(out, x.shape)
         return out
@@ -338,16 +370,24 @@ class Collocation:
         colloc_vals = np.concatenate([blk.ravel(), -F.ravel(), -T * fp.ravel()])
         return Linearization(
             X=X.copy(), G=G, blocks=blk.reshape(N, m * n, (m + 1) * n),
-            colloc_vals=colloc_vals, phase=phase, c=c,
-            J=self._assemble_J(colloc_vals, phase, c),
+            colloc_vals=colloc_vals, phase=phase, c=c, coll=self,
         )
 
     def with_rows(self, lin: Linearization, phase: np.ndarray, c: np.ndarray) -> Linearization:
-        """The same collocation Jacobian with other phase / extra rows (no call of f)."""
-        return Linearization(
+        """The same collocation Jacobian with other phase / extra rows (no call of f; with a
+        rank-2 update of lin's factorisation when it has one)."""
+        out = Linearization(
             X=lin.X, G=lin.G, blocks=lin.blocks, colloc_vals=lin.colloc_vals, phase=phase,
-            c=c, J=self._assemble_J(lin.colloc_vals, phase, c),
+            c=c, coll=self,
         )
+        if lin._lu is not None and not isinstance(lin._lu, _RowUpdatedLU):
+            delta = np.zeros((2, self.n_unknowns))
+            delta[0, : self.n_nodes * self.n] = phase - lin.phase
+            delta[1] = c - lin.c
+            upd = _RowUpdatedLU(lin._lu, np.array([self._row_phase, self._row_extra]), delta)
+            if upd.well_conditioned():
+                out._lu = upd
+        return out
 
     def _assemble_J(self, colloc_vals, phase, c) -> sp.csc_matrix:
         vals = np.concatenate([colloc_vals, self._per_vals, phase, c])
@@ -374,9 +414,9 @@ class Collocation:
         as a chord method: only the residual is evaluated (one call of f on the mesh instead of
         2n+3 for the Jacobian) while the update contracts by at least a factor 2 per
         iteration; otherwise the Jacobian is re-evaluated at the current iterate (Newton).
-        Converged when the update is below tol * (1 + |value|) in every component class
-        (orbit, period, parameter); the linearisation at the solution is then computed (it
-        gives the tangent and the Floquet multipliers).
+        Converged when the update is below tol * (1 + max |value|) for every state (max over
+        the orbit), the period and the parameter; the linearisation at the solution is then
+        computed (it gives the tangent and the Floquet multipliers).
         """
         X = np.array(X0, float)
         if lin0 is not None:
@@ -388,7 +428,7 @@ class Collocation:
             G = lin.G
             fresh = True
         prev = np.inf
-        scale_u = 1.0 + np.max(np.abs(X[: self.iT]))
+        scale_u = (1.0 + np.max(np.abs(X[: self.iT].reshape(self.n_nodes, self.n)), axis=0))
         self.last_jacobians = 0 if lin0 is not None else 1
         for it in range(1, max_iter + 1):
             dX = lin.lu.solve(-G)
@@ -396,7 +436,7 @@ class Collocation:
                 raise NewtonFailure("diverged", "non-finite Newton step")
             X = X + dX
             err = max(
-                np.max(np.abs(dX[: self.iT])) / scale_u,
+                np.max(np.abs(dX[: self.iT].reshape(self.n_nodes, self.n)) / scale_u),
                 abs(dX[self.iT]) / (1.0 + abs(X[self.iT])),
                 abs(dX[self.ip]) / (1.0 + abs(X[self.ip])),
             )

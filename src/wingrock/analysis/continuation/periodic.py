@@ -443,6 +443,7 @@ class _Engine:
         data = {
             "period": T,
             "multipliers": pt.mu.copy(),
+            "trivial_multiplier_error": float(abs(pt.mu[0] - 1.0)),
             "n_unstable_before": int(a.nu),
             "n_unstable_after": int(b.nu),
             "amplitude": summ["amplitude"],
@@ -590,6 +591,8 @@ def _run(
                     where = f"p={base.X[c.ip]:.8g}, period={base.X[c.iT]:.6g}"
                     if last_failure_reason == "nan":
                         stop = f"NaN from f near {where} (step size below minimum): {last_failure}"
+                    elif last_failure_reason == "error":
+                        stop = f"{last_failure} near {where} (step size below minimum)"
                     else:
                         stop = (f"step size below minimum ({s.ds_min:g}) at {where}: "
                                 f"Newton diverged: {last_failure}")
@@ -632,7 +635,28 @@ def _run(
                 base = eng.remesh(new)
     except KeyboardInterrupt:
         stop = "interrupted"
+    _merge_unresolved_folds(specials)
     return _branch_from(eng, pts, specials, stop, state_names, parameter_name, label)
+
+
+def _merge_unresolved_folds(specials: list[SpecialPoint]) -> None:
+    """A multiplier through +1 located one step away from a fold of cycles is the fold's own
+    multiplier, split off by discretisation error (the trivial multiplier and the fold's are
+    not resolved from each other): it is relabelled "stability_change" with a note, so that it
+    is not reported as a branch point of cycles.  (With a resolved discretisation the bordered
+    deflation makes both happen in the same step, and the fold label covers it.)"""
+    folds = [sp for sp in specials if sp.kind == "fold_cycle"]
+    for sp in specials:
+        if sp.kind != "bp_cycle":
+            continue
+        near = [fp for fp in folds if abs(fp.index - sp.index) <= 1]
+        if near:
+            fp = near[0]
+            sp.kind = "stability_change"
+            sp.data["note"] = (
+                f"multiplier through +1 next to the fold of cycles after point {fp.index}: "
+                "fold and crossing not resolved from each other (trivial multiplier error "
+                f"{sp.data.get('trivial_multiplier_error', float('nan')):.2g}); refine ntst")
 
 
 def _empty_branch(n, stop, state_names, parameter_name, label, ntst, mp) -> Branch:
