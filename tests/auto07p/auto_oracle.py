@@ -322,16 +322,17 @@ def equilibria(model: GuardedModel, x0: Sequence[float], p0: float, *, p_min: fl
 
 
 def switch_branch(model: GuardedModel, run: Run, bp: Special, *, ds: float | None = None,
-                  keep_output: bool = False, **extra) -> Run:
+                  thu: dict | None = None, keep_output: bool = False, **extra) -> Run:
     """Branch switching at a BP of `run` (AUTO's ISW = -1), same settings unless overridden.
     AUTO follows the new branch in the direction of the sign of ds."""
     from bifpy import auto
 
     settings = _settings(run.settings, ds=ds, **extra)
+    thu = run.thu if thu is None else thu
     return _call(model, "equilibria",
-                 lambda fn, s, jk: auto.restart(fn, s, bp.raw, icu=[1], isw=-1, thu=run.thu,
+                 lambda fn, s, jk: auto.restart(fn, s, bp.raw, icu=[1], isw=-1, thu=thu,
                                                 keep_output=keep_output, **jk),
-                 settings, keep_output, thu=run.thu)
+                 settings, keep_output, thu=thu)
 
 
 def periodic_from_hopf(model: GuardedModel, run: Run, hb: Special, *, ds: float, dsmax: float,
