@@ -6,7 +6,7 @@ from importlib import resources
 import numpy as np
 import pytest
 
-from conftest import random_controls, random_states
+from wr_testing import random_controls, random_states
 from wingrock.aircraft.afit_f15 import F15AfitAero, load_f15_data
 from wingrock.aircraft.polynomial import PiecewiseFit
 

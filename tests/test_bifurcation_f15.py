@@ -96,3 +96,21 @@ def test_wing_rock_orbit_against_long_time_simulation(eom, first_orbits):
     sim_period = np.mean(np.diff(crossings))
     assert abs(sim_period - period) / period < 1e-3
     assert abs(phi.max() - phi_max) / phi_max < 1e-3
+
+
+def test_wing_rock_onset_is_supercritical_and_non_smooth(branch1, first_orbits):
+    """The |β| terms make f non-smooth at β = 0: the finite-difference l1 depends on its step
+    and is flagged; the orbits decide: stable orbits on the unstable side (supercritical),
+    with roll amplitude growing linearly, not as the square root, with stabilator."""
+    from wingrock.analysis.bifurcation import criticality_from_orbits
+
+    hopf, orbits = first_orbits
+    assert hopf.data["lyapunov1_reliable"] is False
+    assert hopf.data["criticality"] == "undetermined"
+    assert criticality_from_orbits(branch1, hopf, orbits) == "supercritical"
+    longitudinal = [sp for sp in branch1.points_of("hopf") if sp.data["omega"] < 2.0]
+    assert all(sp.data["lyapunov1_reliable"] for sp in longitudinal)
+    d = np.abs(orbits.parameter - hopf.parameter)[1:]
+    amp = orbits.extra["state_max"][1:, 6]
+    slope = np.polyfit(np.log(d), np.log(amp), 1)[0]
+    assert 0.9 < slope < 1.1  # a smooth Hopf would give 0.5

@@ -659,3 +659,22 @@ def test_engine_overhead_per_point_is_small():
     br = continue_equilibria(prob, ContinuationSettings(ds=0.01, ds_max=0.01, max_points=300))
     per_point = (time.perf_counter() - t) / len(br)
     assert len(br) == 300 and per_point < 5e-3
+
+
+def test_joined_branch_keeps_before_after_in_its_own_order():
+    """After join_branches, n_unstable_before/after of a special point describe the joined
+    order (the backward half is reversed), so they match the points on either side."""
+    from wingrock.analysis.continuation import (ContinuationSettings, EquilibriumProblem,
+                                                continue_both_ways)
+
+    def f(X, P):  # supercritical Hopf normal form, pair crossing at p = 0
+        X = np.asarray(X, float)
+        x, y = X[..., 0], X[..., 1]
+        r2 = x * x + y * y
+        return np.stack([P * x - y - r2 * x, x + P * y - r2 * y], axis=-1)
+
+    pr = EquilibriumProblem(f, [0.0, 0.0], 0.5)
+    br = continue_both_ways(pr, ContinuationSettings(ds=0.05, ds_max=0.1, p_min=-1, p_max=1))
+    (h,) = br.points_of("hopf")
+    assert br.n_unstable[h.index] == h.data["n_unstable_before"]
+    assert br.n_unstable[h.index + 1] == h.data["n_unstable_after"]

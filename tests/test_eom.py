@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from conftest import random_controls, random_states
+from wr_testing import random_controls, random_states
 from wingrock.dynamics.states import mirror
 
 

@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-from conftest import random_controls, random_states
+from wr_testing import random_controls, random_states
 from wingrock.dynamics.linearise import complex_step_jacobian, linearise
 from wingrock.dynamics.trim import trim_at_alpha
 

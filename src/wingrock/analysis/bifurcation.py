@@ -127,10 +127,41 @@ def bifurcation_study(eom: EquationsOfMotion, start_deg: float = -2.0, from_deg:
             for sign in (1, -1):
                 br = continue_periodic_from_hopf(
                     problem.f, hopf, ps, jacobian=problem.jacobian, direction=sign,
-                    progress=None, state_names=STATE_NAMES, parameter_name="stabilator")
+                    progress=progress, state_names=STATE_NAMES, parameter_name="stabilator")
                 if len(br) > 1:
                     br.label = (f"periodic from Hopf at stabilator "
                                 f"{math.degrees(hopf.parameter):.4f} deg")
                     study.periodic.append(br)
+                    _record_criticality(main, hopf, br)
                     break
     return study
+
+
+def criticality_from_orbits(equilibria: Branch, hopf, orbits: Branch) -> str:
+    """Onset type from the orbits born at a Hopf point, not from derivatives of f.
+
+    Supercritical: the small orbits lie where the Hopf pair is unstable and carry two fewer
+    unstable directions than the equilibrium there. Subcritical: they lie where the pair is
+    stable and carry one more. Works where the first Lyapunov coefficient does not exist
+    (f not smooth at the Hopf point, as the F-15's |β| terms make it).
+    """
+    i = hopf.index
+    if len(orbits) < 2 or i + 1 >= len(equilibria):
+        return "undetermined"
+    k = 1 if len(orbits) < 4 else 2  # a small orbit, past the start
+    side = np.sign(orbits.parameter[k] - hopf.parameter)
+    forward = np.sign(equilibria.parameter[i + 1] - equilibria.parameter[i])
+    n_eq = hopf.data["n_unstable_after"] if side == forward else hopf.data["n_unstable_before"]
+    m = int(orbits.n_unstable[k])
+    if m == n_eq - 2:
+        return "supercritical"
+    if m == n_eq + 1:
+        return "subcritical"
+    return "undetermined"
+
+
+def _record_criticality(equilibria: Branch, hopf, orbits: Branch) -> None:
+    found = criticality_from_orbits(equilibria, hopf, orbits)
+    hopf.data["criticality_from_orbits"] = found
+    if hopf.data.get("criticality") == "undetermined" and found != "undetermined":
+        hopf.data["criticality"] = f"{found} (from the periodic branch; l1 undefined)"

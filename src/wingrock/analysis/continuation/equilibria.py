@@ -968,7 +968,14 @@ def join_branches(back: Branch, fwd: Branch) -> Branch:
     for sp in reversed(back.special_points):
         # sp lies between back points sp.index and sp.index+1 -> reversed positions
         j = nb - 2 - sp.index
-        sps.append(SpecialPoint(sp.kind, j, sp.state, sp.parameter, dict(sp.data)))
+        data = dict(sp.data)
+        # the reversed half is traversed the other way: "before" and "after" swap
+        if "n_unstable_before" in data and "n_unstable_after" in data:
+            data["n_unstable_before"], data["n_unstable_after"] = (data["n_unstable_after"],
+                                                                   data["n_unstable_before"])
+        if "tangent" in data:
+            data["tangent"] = -np.asarray(data["tangent"])
+        sps.append(SpecialPoint(sp.kind, j, sp.state, sp.parameter, data))
     for sp in fwd.special_points:
         sps.append(SpecialPoint(sp.kind, sp.index + nb - 1, sp.state, sp.parameter, dict(sp.data)))
     extra = {}

@@ -54,7 +54,9 @@ def hopf_normal_form(f: EquilibriumProblem | Callable, x: np.ndarray, p: float,
     "lyapunov1_reliable" is False when l1 computed with 4x larger finite-difference steps
     ("lyapunov1_half_step") differs by more than 0.1 %: f is then not smooth (C^3) at the point
     (e.g. |beta| terms at a symmetric equilibrium), l1 is not defined there, and
-    "criticality" is "undetermined" if the two values also differ in sign.
+    "criticality" is "undetermined": not even its sign can be trusted (on the F-15's lateral
+    Hopf point l1 comes out positive while the orbits born there are stable, i.e. the onset is
+    supercritical — tests/test_bifurcation_f15.py); decide from the periodic branch instead.
 
     f: an :class:`EquilibriumProblem` or a vectorised ``f(x, p)`` (units of the problem).
     omega: Hopf frequency (rad per time unit of the problem, > 0); default: the imaginary part
@@ -92,11 +94,11 @@ def hopf_normal_form(f: EquilibriumProblem | Callable, x: np.ndarray, p: float,
     l1 = _l1(fun, x, p, A, omega, q, padj, 1.0)
     # The same with finite-difference steps halved: for a field that is C^3 at the point the
     # two agree closely (to ~1e-9 for polynomials of degree <= 3); a field with |x|-type kinks
-    # there (no Taylor expansion) gives values that scale like 1/step: l1 is then not defined
-    # (only its sign may be meaningful).
+    # there (no Taylor expansion) gives values that scale like 1/step: l1 is then not defined,
+    # and its sign reflects the kink, not the cubic normal-form coefficient.
     l1_check = _l1(fun, x, p, A, omega, q, padj, 0.5)
     reliable = bool(abs(l1 - l1_check) <= 0.02 * max(abs(l1), abs(l1_check), 1e-300))
-    if not reliable and (l1 > 0) != (l1_check > 0):
+    if not reliable:
         criticality = "undetermined"
     else:
         criticality = "supercritical" if l1 < 0 else "subcritical"
