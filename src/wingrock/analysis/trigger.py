@@ -41,16 +41,19 @@ Prediction procedure (§9), from derivative tables only (`predict_onset`):
      the equivalent V0² = 2mg/(ρS·hypot(CX0, CZ0)) is used; with thrust inside CX0 it is a
      quadratic in q̄, solved in closed form;
   5. X_φ (and X_lat) from the derivatives at (α0, δe0);
-  6. onset = first sign change from stable to unstable, located by Brent's method on the
-     procedure itself (not on an interpolant of the grid values).
+  6. onset = first sign change from stable to unstable, located by a bracketing root finder
+     (Illinois regula falsi, all crossings at once) on the procedure itself, not on an
+     interpolant of the grid values.
 
 Feedback (§11): δa = −Kp·(p b/2V) − Kβ·β. Gains in the paper's units: degrees of aileron per
 unit of p b/2V and per radian of sideslip, so that with Cl_δa per degree (the data's own unit,
 CLDAD) the paper's (Cl_p)fb = Cl_p − Kp Cl_δa and (Cl_β)fb = Cl_β − Kβ Cl_δa are modest changes
 (Kp = 50: about 13 % more roll damping at α 21°; Kβ = 20: about 1.4 % more dihedral effect).
-With Cl_δa per radian the same numbers would multiply roll damping by 8 and dihedral effect
-by 1.8; see docs/trigger.md. Forms "simplified" and "full" modify Cl only (eqs 11.2, 11.4);
-form "exact" and the lateral criterion modify CY, Cl and Cn alike, i.e. the exact closed loop.
+With Cl_δa per radian the same numbers would multiply roll damping by 8.4 and dihedral effect
+by 1.8. `FeedbackGains(kp_units="rad_s")` reads Kp as degrees per rad/s instead (Cl_p per
+rad/s, the reading that makes the printed 7.11 dimensionally consistent); see
+docs/trigger.md. Forms "simplified" and "full" modify Cl only (eqs 11.2, 11.4); form "exact"
+and the lateral criterion modify CY, Cl and Cn alike, i.e. the exact closed loop.
 """
 
 from __future__ import annotations
@@ -61,11 +64,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
-from .small_perturbation import Trim, exact_lateral_matrix, inertia_factors
+from .small_perturbation import Trim, exact_lateral_matrix
 
 FORMS = ("simplified", "full", "exact")
 PREDICTORS = ("x_phi", "lateral")
-FEEDBACK_DERIVATIVES = {"p": "p", "beta": "beta"}
 
 
 class PredictionError(ValueError):
@@ -114,7 +116,8 @@ class FeedbackGains:
             return "open loop"
         parts = []
         if self.kp_deg:
-            parts.append(f"Kp={self.kp_deg:g}" + ("" if self.kp_units == "p_hat" else " (per rad/s)"))
+            unit = "" if self.kp_units == "p_hat" else " (per rad/s)"
+            parts.append(f"Kp={self.kp_deg:g}{unit}")
         if self.kbeta_deg_per_rad:
             parts.append(f"Kβ={self.kbeta_deg_per_rad:g}")
         return ", ".join(parts)
@@ -422,7 +425,7 @@ def predict_onset(tables, par, alpha, form: str = "simplified",
 
     alpha: (N,) increasing angles of attack (rad) inside the tables. Returns the trim line,
     X_φ (form "simplified" | "full" | "exact"), the lateral criterion X_lat, and for each the
-    first stable-to-unstable zero crossing located by Brent's method (`refine=False`: linear
+    first stable-to-unstable zero crossing located to 1e-13 rad (`refine=False`: linear
     interpolation between grid points only). `adjust` {name: (scale, shift)} perturbs
     derivatives (sensitivity); `feedback` folds in δa = −Kp p̂ − Kβ β.
     """

@@ -226,7 +226,8 @@ def _print_summary(aircraft, args, preds, hopf, sens):
     for label, p in preds.items():
         if label == "open loop":
             continue
-        print(f"  feedback {label:<10} ({p.feedback.label()}): X_phi onset {_fmt(p.onsets['x_phi'])}"
+        print(f"  feedback {label:<10} ({p.feedback.label()}): "
+              f"X_phi onset {_fmt(p.onsets['x_phi'])}"
               f" deg, lateral onset {_fmt(p.onsets['lateral'])} deg")
     for predictor, (onset, s) in sens.items():
         print(f"critical derivatives, {names[predictor]} (baseline {math.degrees(onset.alpha):.3f}"
