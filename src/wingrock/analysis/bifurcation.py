@@ -32,7 +32,8 @@ def control_problem(eom: EquationsOfMotion, x0: np.ndarray, u0: np.ndarray,
                     control: int = 0) -> EquilibriumProblem:
     """The continuation problem in control number `control` (0 = stabilator) about (x0, u0).
 
-    f(X (..., 8), P (...)) = eom(X, u0 with u[control] = P); Jacobian by complex step.
+    f(X (..., 8), P (...)) = eom(X, u0 with u[control] = P); Jacobian by complex step, one
+    point or a batch (the periodic engine asks for the whole collocation mesh at once).
     """
     u0 = np.asarray(u0, dtype=float)
     names = ("stabilator", "aileron", "rudder", "differential_tail")
@@ -48,7 +49,7 @@ def control_problem(eom: EquationsOfMotion, x0: np.ndarray, u0: np.ndarray,
 
     def jacobian(x, p):
         A, B = complex_step_jacobian(eom, x, controls(p))
-        return A, B[:, control]
+        return A, B[..., control]
 
     return EquilibriumProblem(f=f, x0=np.asarray(x0, float), p0=float(u0[control]),
                               jacobian=jacobian, state_names=STATE_NAMES,
