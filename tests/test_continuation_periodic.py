@@ -199,6 +199,35 @@ def test_hopf_normal_form_embedded_3d_with_analytic_jacobian():
     assert calls["n"] > 0  # the user Jacobian was used
 
 
+def test_direction_only_shifts_the_phase():
+    f = hopf_normal_form(-1.0)
+    st = PeriodicSettings(ds=0.1, ds_max=0.2, p_max=0.4)
+    up = continue_periodic_from_hopf(f, hopf_point(), st, direction=+1)
+    down = continue_periodic_from_hopf(f, hopf_point(), st, direction=-1)
+    np.testing.assert_allclose(down.parameter, up.parameter, atol=1e-12)
+    np.testing.assert_allclose(down.states, -up.states, atol=1e-10)  # half a period apart
+    with pytest.raises(ValueError):
+        continue_periodic_from_hopf(f, hopf_point(), st, direction=0)
+
+
+def test_start_from_the_equilibrium_engine_hopf_point():
+    """Interface check with continuation/equilibria.py: its Hopf SpecialPoint starts a branch."""
+    from wingrock.analysis.continuation import (
+        ContinuationSettings,
+        EquilibriumProblem,
+        continue_equilibria,
+    )
+
+    f = hopf_normal_form(-1.0, extra_rate=-1.0)
+    eq = continue_equilibria(EquilibriumProblem(f, np.zeros(3), -0.5, parameter_name="mu"),
+                             ContinuationSettings(p_max=0.5))
+    hopf = eq.points_of("hopf")[0]
+    br = continue_periodic_from_hopf(f, hopf, PeriodicSettings(p_max=0.5), parameter_name="mu")
+    assert br.stop_reason.startswith("parameter bound")
+    np.testing.assert_allclose(br.extra["amplitude"], np.sqrt(br.parameter), atol=1e-8)
+    assert np.all(br.n_unstable == 0)
+
+
 # -------------------------------------------------------------------------- Lorenz
 def test_lorenz_homoclinic_period_blow_up():
     sigma, beta = 10.0, 8.0 / 3.0
@@ -358,6 +387,35 @@ def test_fold_of_cycles_located():
     r2 = br.extra["amplitude"] ** 2
     np.testing.assert_allclose(br.parameter, r2**2 - r2, atol=1e-8)
     assert [sp.kind for sp in br.special_points] == ["fold_cycle"]
+    assert_every_stability_change_labelled(br)
+
+
+def test_fold_and_its_multiplier_coincide_on_a_coarse_mesh():
+    """Distorted, non-isochronous quintic normal form (coordinates (x, y + 0.8 x^2), frequency
+    2 + r^2): fold at mu = -1/4.  On a coarse 10 x 2 mesh the trivial multiplier is only good
+    to ~1e-4, yet the multiplier at the located fold is +1 to ~1e-8 (bordered deflation: the
+    discrete fold and the discrete +1 crossing are the same point; a plain deflation gives
+    ~2e-3 here and could split one fold into a fold and a spurious +1 crossing)."""
+    kap = 0.8
+
+    def f(x, mu):
+        mu = np.asarray(mu)
+        xx = x[..., 0]
+        yy = x[..., 1] - kap * xx * xx
+        r2 = xx * xx + yy * yy
+        g = mu + r2 - r2 * r2
+        w = 2.0 + r2
+        dx, dy = g * xx - w * yy, w * xx + g * yy
+        return np.stack([dx, dy + 2 * kap * xx * dx], axis=-1)
+
+    st = PeriodicSettings(ntst=10, ncol=2, ds=0.05, ds_max=0.1, p_min=-1.0, p_max=0.5)
+    br = continue_periodic_from_hopf(f, hopf_point(), st)
+    assert [sp.kind for sp in br.special_points] == ["fold_cycle"]
+    fp = br.special_points[0]
+    assert abs(fp.parameter + 0.25) < 1e-4  # discretisation error of the coarse mesh: 3e-6
+    assert fp.data["trivial_multiplier_error"] > 1e-5  # the mesh is coarse indeed
+    assert abs(fp.data["multiplier"] - 1) < 1e-6  # measured 1.2e-8
+    assert abs(fp.data["period"] - 2 * np.pi / 2.5) < 2e-3  # r^2 = 1/2 there; 5e-4 (coarse)
     assert_every_stability_change_labelled(br)
 
 

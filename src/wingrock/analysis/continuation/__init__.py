@@ -29,3 +29,5 @@ __all__ = [
     "first_lyapunov_coefficient",
     "hopf_normal_form",
 ]
+from .periodic import PeriodicSettings, continue_periodic, continue_periodic_from_hopf  # noqa: E402
+__all__ += ["PeriodicSettings", "continue_periodic", "continue_periodic_from_hopf"]
