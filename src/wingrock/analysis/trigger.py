@@ -59,6 +59,7 @@ and the lateral criterion modify CY, Cl and Cn alike, i.e. the exact closed loop
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -578,7 +579,9 @@ def dutch_roll_eigenvalue(eom, alpha: float, feedback: FeedbackGains | None = No
     from ..dynamics.trim import trim_at_alpha
     from .modes import DUTCH_ROLL, ROLL_SPIRAL, modes
 
-    tp = trim_at_alpha(eom, alpha)
+    with warnings.catch_warnings():  # trim's message on untrimmable α computes NaN ranges
+        warnings.simplefilter("ignore", RuntimeWarning)
+        tp = trim_at_alpha(eom, alpha)
     lm = linearise(eom, tp.x, tp.u)
     A = lm.A
     if feedback is not None and feedback.active:
@@ -598,14 +601,21 @@ def full_model_hopf(aircraft, alpha_range=(math.radians(15.0), math.radians(30.0
                     step=math.radians(0.5), tol=1e-11,
                     feedback: FeedbackGains | None = None) -> HopfPoint | None:
     """First α (rad) where the full model's Dutch-roll real part turns positive, by a scan of
-    trim_at_alpha in `step` then bisection to `tol` — independent of any continuation code."""
+    trim_at_alpha in `step` then bisection to `tol` — independent of any continuation code.
+    α where no wings-level trim exists are skipped; None if no crossing in the range."""
     from ..dynamics.eom import EquationsOfMotion
+
+    from ..dynamics.trim import TrimError
 
     eom = EquationsOfMotion(aircraft)
     grid = np.arange(alpha_range[0], alpha_range[1] + 0.5 * step, step)
     prev = None
     for a in grid:
-        lam, _ = dutch_roll_eigenvalue(eom, float(a), feedback)
+        try:
+            lam, _ = dutch_roll_eigenvalue(eom, float(a), feedback)
+        except TrimError:  # no wings-level trim here (e.g. stabilator out of range): a gap
+            prev = None
+            continue
         if prev is not None and np.isfinite(lam.real) and prev[1] < 0 <= lam.real:
             lo, hi = prev[0], float(a)
             while hi - lo > tol:

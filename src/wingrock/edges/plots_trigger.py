@@ -112,6 +112,9 @@ def plot_tornado(base_onset_deg: float, sensitivities, path: Path, rel: float = 
             else:
                 ax.barh(k, value - base_onset_deg, left=base_onset_deg, color=colour,
                         label=label if k == 0 else None)
+                ax.annotate(f"{value - base_onset_deg:+.3f}°", (value, k + sign * 0.22),
+                            fontsize=7, va="center",
+                            ha="left" if value >= base_onset_deg else "right")
     ax.set_yticks(range(len(sens)))
     ax.set_yticklabels([s.name for s in reversed(sens)])
     ax.axvline(base_onset_deg, color="k", lw=0.8)
