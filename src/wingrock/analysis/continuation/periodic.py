@@ -12,13 +12,19 @@ Method
 * Pseudo-arclength continuation in (orbit, period, parameter) with the inner product
   <a, b> = int_0^1 <a_u(t), b_u(t)>_w dt + theta_T a_T b_T + theta_p a_p b_p
   (w: optional per-state weights, theta_T = ``period_weight``, theta_p = ``parameter_weight``).
-  Every Newton iteration evaluates f (with finite-difference Jacobians) on the whole mesh in
-  one batched call and solves the sparse bordered system with SuperLU.
-* Adaptive mesh: every ``adapt_every`` steps the mesh is redistributed (AUTO's equidistribution
-  of |u^(NCOL+1)|^(1/(NCOL+1))) and the current orbit re-converged on the new mesh.
+  The corrector is a chord/Newton hybrid: it starts with the Jacobian of the previous point
+  (its factorisation updated for the new phase and arclength rows by a rank-2 Woodbury
+  formula), each iteration then costs one batched call of f on the NTST*NCOL collocation
+  points; the Jacobian (finite differences: ONE batched call of f on 2n+3 perturbations of
+  all collocation points) is re-evaluated only when the iteration contracts poorly, and once
+  at the solution (tangent, multipliers). Sparse LU (SuperLU) of the bordered system.
+* Adaptive mesh: every ``adapt_every`` steps, if the mesh is off equidistribution by more
+  than ``remesh_ratio``, it is redistributed (AUTO's equidistribution of
+  |u^(NCOL+1)|^(1/(NCOL+1))); the orbit and tangent are interpolated to the new mesh.
 * Floquet multipliers from the collocation Jacobian: per-interval condensation into transfer
-  matrices, then a cyclic (periodic) eigenvalue problem with the trivial multiplier deflated
-  by its eigenvector (see :mod:`.floquet`).
+  matrices; the monodromy eigenproblem with the trivial multiplier removed by a bordered
+  deflation (so that a multiplier passes +1 where the discrete branch folds), or, for very
+  unstable orbits, a lifted cyclic eigenproblem (see :mod:`.floquet`).
 * Special points of cycles, detected on every step and located (secant/Illinois on a test
   function, the bracket kept by the discrete stability signature):
   "fold_cycle" (the parameter turns back), "period_doubling" (real multiplier through -1),
@@ -84,7 +90,9 @@ class PeriodicSettings:
         remesh_ratio: re-mesh only when the largest share of the error indicator on the current
         mesh exceeds this multiple of the mean share (1 = perfectly equidistributed).
     Stability and detection
-        stability_tol: a multiplier counts as outside the unit circle when |mu| > 1 + tol.
+        stability_tol: a multiplier counts as outside the unit circle when |mu| > 1 + tol (the
+        first orbit from a Hopf point, whose multiplier born at +1 is O(amplitude^2) from 1,
+        is classified with tol = 0).
         detect_special_points: detect and locate special points.
         locate_tol: stop locating when the test function (|mu -/+ 1|, ||mu| - 1| or the
         parameter component of the unit tangent) is below it.
