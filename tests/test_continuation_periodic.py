@@ -304,10 +304,11 @@ def test_van_der_pol_against_simulation_and_variational_equations():
     assert br.stop_reason == "max_points" and len(br) == 4
     assert br.parameter[0] == 1.0 and np.all(np.diff(br.parameter) > 0)  # direction +1
     T = br.extra["period"][0]
-    # brief: within 0.1 %; we are at ~1e-10 (collocation) and ~1e-8 (sampled maximum)
+    # brief: within 0.1 %; measured: period 1e-10, max x 4e-9 (event-located in the
+    # simulation), min y 2e-7 (the simulated minimum is a sampled one, spacing 3e-4)
     assert abs(T - T_sim) / T_sim < 1e-6
-    assert abs(br.extra["state_max"][0, 0] - xmax_sim) / xmax_sim < 1e-5
-    assert abs(br.extra["state_min"][0, 1] - ymin_sim) / abs(ymin_sim) < 1e-5
+    assert abs(br.extra["state_max"][0, 0] - xmax_sim) / xmax_sim < 1e-7
+    assert abs(br.extra["state_min"][0, 1] - ymin_sim) / abs(ymin_sim) < 2e-6
     # Floquet multipliers against the variational equations along the same orbit
     x0 = br.states[0]
 

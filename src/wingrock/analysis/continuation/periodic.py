@@ -474,10 +474,12 @@ class _Engine:
         return SpecialPoint(kind=kind, index=index, state=U[0].copy(), parameter=p, data=data)
 
 
-def _refined_extreme(t: np.ndarray, y: np.ndarray) -> float:
-    """Maximum of a periodic sampled function, refined by a parabola through 3 samples."""
+def _refined_extreme(t: np.ndarray, y: np.ndarray, periodic: bool = True) -> float:
+    """Maximum of a sampled function, refined by a parabola through the 3 best samples."""
     k = int(np.argmax(y))
     M = len(y)
+    if not periodic and (k == 0 or k == M - 1):
+        return float(y[k])
     km, kp = (k - 1) % M, (k + 1) % M
     x0 = t[km] - t[k] - (1.0 if km > k else 0.0)
     x2 = t[kp] - t[k] + (1.0 if kp < k else 0.0)
@@ -495,13 +497,28 @@ def _refined_extreme(t: np.ndarray, y: np.ndarray) -> float:
     return float(y[k] - c1 * c1 / (4 * c2))
 
 
+def _polished_max(c: Collocation, U: np.ndarray, t: np.ndarray, y: np.ndarray, g) -> float:
+    """Maximum over the orbit of g(u(t)) (g maps (k, n) states to (k,)), from samples y = g at
+    phases t: the collocation polynomial is re-sampled finely between the neighbours of the
+    best sample, then a parabola through the three best fine samples refines the value."""
+    k = int(np.argmax(y))
+    M = len(t)
+    lo = t[(k - 1) % M] - (1.0 if k == 0 else 0.0)
+    hi = t[(k + 1) % M] + (1.0 if k == M - 1 else 0.0)
+    tf = np.linspace(lo, hi, 41)
+    yf = g(c.evaluate(U, np.mod(tf, 1.0)))
+    return max(float(y[k]), _refined_extreme(tf, yf, periodic=False))
+
+
 def _summary(c: Collocation, U: np.ndarray, T: float, p: float, n_profile: int) -> dict:
     t, vals = c.dense_samples(U, 4 * c.m)
     mean = c.mean(U)
-    smax = np.array([_refined_extreme(t, vals[:, i]) for i in range(c.n)])
-    smin = np.array([-_refined_extreme(t, -vals[:, i]) for i in range(c.n)])
+    smax = np.array([_polished_max(c, U, t, vals[:, i], lambda x, i=i: x[:, i])
+                     for i in range(c.n)])
+    smin = np.array([-_polished_max(c, U, t, -vals[:, i], lambda x, i=i: -x[:, i])
+                     for i in range(c.n)])
     r = np.sqrt(np.sum((vals - mean) ** 2, axis=1))
-    amp = _refined_extreme(t, r)
+    amp = _polished_max(c, U, t, r, lambda x: np.sqrt(np.sum((x - mean) ** 2, axis=1)))
     profile = c.evaluate(U, np.linspace(0.0, 1.0, n_profile))
     profile[-1] = U[-1]
     return {"state_max": smax, "state_min": smin, "amplitude": amp, "mean": mean,
