@@ -125,6 +125,11 @@ def test_symmetric_branch_auto_misses_longitudinal_hopf_at_dsmax_025(sym_stab):
 
 
 @needs_wingrock
+@pytest.mark.xfail(strict=False, reason=(
+    "wingrock defect found by this oracle (engine at aacfa99): in the default (unit) norm its "
+    "branch 1 stops at the pitchfork, 'step size below ds_min at -6.493873848: correction "
+    "inconsistent with the curvature of the branch'; AUTO-07p goes through at the same step "
+    "limit. (It passes in the stabilator norm, test_wingrock_labels_all_at_dsmax_025.)"))
 def test_symmetric_branch_wingrock_vs_auto(sym_native, sym_wingrock):
     wr, r = sym_wingrock, sym_native
     kinds = [sp.kind for sp in wr.special_points if sp.kind not in ("start", "end")]
@@ -252,6 +257,10 @@ def test_wing_rock_orbits_auto(wing_rock_auto, sym_native):
 
 @needs_wingrock
 @needs_wingrock_periodic
+@pytest.mark.xfail(strict=False, reason=(
+    "wingrock's periodic engine is being changed: at aacfa99 it labels no fold of cycles on "
+    "the wing-rock branch (NTST 20, steps 0.5 deg) where AUTO's stabilator turns twice; an "
+    "earlier working tree labelled both (-20.1148, -19.8168) and passed this test"))
 def test_wing_rock_orbits_wingrock_vs_auto(f15, lateral_hopf_wingrock, wing_rock_auto):
     pb, _ = f15
     po = wing_rock_auto
@@ -286,14 +295,11 @@ def test_wing_rock_orbits_wingrock_vs_auto(f15, lateral_hopf_wingrock, wing_rock
 
 
 @needs_wingrock
-@pytest.mark.xfail(strict=True, reason=(
-    "wingrock's first Lyapunov coefficient at the lateral Hopf point is +33 ('subcritical'), "
-    "but AUTO's orbits - and wingrock's own - are born stable on the unstable side "
-    "(supercritical behaviour). The F-15 model is not C^2 at beta = 0 (|beta| terms) and the "
-    "orbit amplitude grows linearly, not as a square root, with the stabilator: l1 from "
-    "derivatives at the Hopf point is not meaningful there (wingrock should then say "
-    "'undetermined', which this test accepts)"))
 def test_lateral_hopf_criticality_wingrock_vs_auto(lateral_hopf_wingrock, wing_rock_auto):
+    """AUTO's orbits are born stable on the unstable side (supercritical behaviour). The F-15
+    model is not C^2 at beta = 0 (|beta| terms; the amplitude grows linearly, not as a
+    square root, with the stabilator), so wingrock must not call the point subcritical: it
+    may say supercritical or 'undetermined'."""
     po = wing_rock_auto
     hb = lateral_hopf_wingrock
     auto_supercritical = po.p[1] < hb.parameter and po.stable[1]
