@@ -50,17 +50,19 @@ def lagrange_basis(nodes: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, n
     nodes = np.asarray(nodes, float)
     points = np.asarray(points, float)
     k1 = len(nodes)
-    V = np.empty((len(points), k1))
-    D = np.empty((len(points), k1))
-    for k in range(k1):
-        others = np.delete(nodes, k)
-        denom = np.prod(nodes[k] - others)
-        diff = points[:, None] - others[None, :]
-        V[:, k] = np.prod(diff, axis=1) / denom
-        d = np.zeros(len(points))
-        for l in range(len(others)):
-            d += np.prod(np.delete(diff, l, axis=1), axis=1)
-        D[:, k] = d / denom
+    others = np.array([[l for l in range(k1) if l != k] for k in range(k1)], int)  # (k1, k1-1)
+    denom = np.prod(nodes[:, None] - nodes[others], axis=1)  # (k1,)
+    diff = points[:, None] - nodes[None, :]  # (P, k1)
+    dk = diff[:, others]  # (P, k1, k1-1)
+    V = np.prod(dk, axis=2) / denom
+    if k1 == 1:
+        return V, np.zeros_like(V)
+    # derivative of prod_{l != k}(s - x_l): sum over l of the product without l
+    drop = np.array([[j for j in range(k1 - 1) if j != l] for l in range(k1 - 1)], int)
+    if k1 == 2:
+        D = np.ones((len(points), k1)) / denom
+    else:
+        D = np.sum(np.prod(dk[:, :, drop], axis=3), axis=2) / denom
     return V, D
 
 

@@ -497,32 +497,41 @@ def _refined_extreme(t: np.ndarray, y: np.ndarray, periodic: bool = True) -> flo
     return float(y[k] - c1 * c1 / (4 * c2))
 
 
-def _polished_max(c: Collocation, U: np.ndarray, t: np.ndarray, y: np.ndarray, g) -> float:
-    """Maximum over the orbit of g(u(t)) (g maps (k, n) states to (k,)), from samples y = g at
-    phases t: the collocation polynomial is re-sampled finely between the neighbours of the
-    best sample, then a parabola through the three best fine samples refines the value."""
+def _window(t: np.ndarray, y: np.ndarray, width: int = 41) -> np.ndarray:
+    """Fine phases between the neighbours of the largest sample of y (periodic in t)."""
     k = int(np.argmax(y))
     M = len(t)
     lo = t[(k - 1) % M] - (1.0 if k == 0 else 0.0)
     hi = t[(k + 1) % M] + (1.0 if k == M - 1 else 0.0)
-    tf = np.linspace(lo, hi, 41)
-    yf = g(c.evaluate(U, np.mod(tf, 1.0)))
-    return max(float(y[k]), _refined_extreme(tf, yf, periodic=False))
+    return np.linspace(lo, hi, width)
 
 
 def _summary(c: Collocation, U: np.ndarray, T: float, p: float, n_profile: int) -> dict:
+    """Per-state max/min, amplitude (max of |x(t) - mean|_2), mean and uniform profile.
+
+    Extremes: the largest of 16 NCOL samples per interval, then the collocation polynomial
+    re-sampled finely between that sample's neighbours (one batched evaluation for all
+    extremes) and a parabola through the three best fine samples."""
+    n = c.n
     t, vals = c.dense_samples(U, 4 * c.m)
     mean = c.mean(U)
-    smax = np.array([_polished_max(c, U, t, vals[:, i], lambda x, i=i: x[:, i])
-                     for i in range(c.n)])
-    smin = np.array([-_polished_max(c, U, t, -vals[:, i], lambda x, i=i: -x[:, i])
-                     for i in range(c.n)])
     r = np.sqrt(np.sum((vals - mean) ** 2, axis=1))
-    amp = _polished_max(c, U, t, r, lambda x: np.sqrt(np.sum((x - mean) ** 2, axis=1)))
+    series = [vals[:, i] for i in range(n)] + [-vals[:, i] for i in range(n)] + [r]
+    windows = np.stack([_window(t, y) for y in series])  # (2n+1, w)
+    fine = c.evaluate(U, np.mod(windows.ravel(), 1.0)).reshape(windows.shape + (n,))
+    out = np.empty(2 * n + 1)
+    for q, y in enumerate(series):
+        if q < n:
+            yf = fine[q, :, q]
+        elif q < 2 * n:
+            yf = -fine[q, :, q - n]
+        else:
+            yf = np.sqrt(np.sum((fine[q] - mean) ** 2, axis=1))
+        out[q] = max(float(np.max(y)), _refined_extreme(windows[q], yf, periodic=False))
     profile = c.evaluate(U, np.linspace(0.0, 1.0, n_profile))
     profile[-1] = U[-1]
-    return {"state_max": smax, "state_min": smin, "amplitude": amp, "mean": mean,
-            "profile": profile}
+    return {"state_max": out[:n], "state_min": -out[n : 2 * n], "amplitude": float(out[-1]),
+            "mean": mean, "profile": profile}
 
 
 def _branch_from(
