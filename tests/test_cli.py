@@ -54,3 +54,19 @@ def test_rootlocus_outputs(tmp_path):
     dr = [c for c in data["crossings"] if c["mode"] == "Dutch roll"]
     assert len(dr) == 1 and abs(dr[0]["alpha_deg"] - 20.821) < 0.001
     assert (tmp_path / "rootlocus.png").exists()
+
+
+def test_bifurcate_writes_branches_without_orbits(tmp_path):
+    assert main(["bifurcate", "--periodic", "none", "--out", str(tmp_path)]) == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    labels = [b["label"] for b in summary["branches"]]
+    assert labels == ["branch 1", "branch 1.1+", "branch 1.1-"]
+    kinds = [sp["kind"] for sp in summary["branches"][0]["special_points"]]
+    assert sorted(kinds) == ["bp", "hopf", "hopf", "hopf"]
+    assert (tmp_path / "branch_1.csv").read_text().startswith("stabilator_deg,alpha_deg,beta_deg,V_ft_s,p_deg_s")
+    assert (tmp_path / "bifurcation.png").exists()
+
+
+def test_bifurcate_refuses_range_outside_data(capsys):
+    assert main(["bifurcate", "--to", "-45"]) == 2
+    assert "within the data's -30 to 30 deg" in capsys.readouterr().err

@@ -19,6 +19,7 @@ COMMAND_MODULES = [
     "wingrock.edges.commands.bifurcate",
     "wingrock.edges.commands.predict",
     "wingrock.edges.commands.export",
+    "wingrock.edges.commands.reproduce",
 ]
 
 NEGATIVE_NUMBERS = re.compile(r"^-\.?\d[\d.eE+-]*([,:]-?\.?\d[\d.eE+-]*)*$")

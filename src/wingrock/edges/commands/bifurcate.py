@@ -4,12 +4,16 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 from tqdm import tqdm
 
 from ...aircraft import f15
 from ...analysis.bifurcation import bifurcation_study
+from ...analysis.continuation import Branch, SpecialPoint
+from ...dynamics.states import STATE_NAMES, STATE_UNITS_EDGE, state_to_edge_units
 from ...dynamics.eom import EquationsOfMotion
 from ..cli import InputError
 from ..options import finite_float
@@ -35,6 +39,24 @@ def register(sub):
     p.add_argument("--out", type=Path, default=Path("out/bifurcation"), metavar="DIR")
     p.set_defaults(run=run)
     return p
+
+
+def branch_in_edge_units(br: Branch) -> Branch:
+    """A copy of a branch for files: angles in deg, rates in deg/s, V in ft/s, names with units.
+
+    Eigenvalues and Floquet multipliers, periods (s) and the scalar orbit amplitude (a norm in
+    internal units, kept for reference) are unchanged.
+    """
+    names = tuple(f"{n}_{u.replace('/', '_')}" for n, u in zip(STATE_NAMES, STATE_UNITS_EDGE))
+    extra = dict(br.extra)
+    for key in ("state_max", "state_min", "profiles"):
+        if key in extra:
+            extra[key] = state_to_edge_units(extra[key])
+    sps = [SpecialPoint(sp.kind, sp.index, state_to_edge_units(sp.state),
+                        math.degrees(sp.parameter), sp.data) for sp in br.special_points]
+    return replace(br, state_names=names, parameter_name=f"{br.parameter_name}_deg",
+                   states=state_to_edge_units(br.states), parameter=np.degrees(br.parameter),
+                   special_points=sps, extra=extra)
 
 
 def _slug(label: str) -> str:
@@ -69,8 +91,9 @@ def run(args) -> int:
                "branches": [], "notes": study.notes}
     for br in study.equilibria + study.periodic:
         stem = _slug(br.label)
-        br.write_csv(out / f"{stem}.csv")
-        br.write_json(out / f"{stem}.json")
+        edge = branch_in_edge_units(br)
+        edge.write_csv(out / f"{stem}.csv")
+        edge.write_json(out / f"{stem}.json")
         summary["branches"].append({
             "label": br.label, "kind": br.kind, "points": len(br), "stop_reason": br.stop_reason,
             "files": [f"{stem}.csv", f"{stem}.json"],
@@ -97,8 +120,8 @@ def _special_summary(sp) -> dict:
          "V_ft_s": float(sp.state[2])}
     if "omega" in sp.data:
         d["omega_rad_s"] = float(sp.data["omega"])
-    for k in ("lyapunov1", "criticality", "period", "amplitude"):
+    for k in ("lyapunov1", "lyapunov1_reliable", "criticality", "period", "amplitude"):
         if k in sp.data:
-            d[{"period": "period_s"}.get(k, k)] = sp.data[k] if isinstance(sp.data[k], str) \
-                else float(sp.data[k])
+            v = sp.data[k]
+            d[{"period": "period_s"}.get(k, k)] = v if isinstance(v, (str, bool)) else float(v)
     return d

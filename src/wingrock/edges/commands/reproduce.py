@@ -1,0 +1,67 @@
+"""`wingrock reproduce`: the paper's tables and figures on the built-in F-15, in one folder.
+
+Runs the other commands in turn (each writes its own CSV/JSON beside its figures):
+Table 1 and 2 (trim, modes), Figure 4 (root locus), Figure 5 (eigenvector), Figure 2
+(bifurcation diagram with the wing-rock orbits), Figure 6 with the critical derivatives
+(prediction). A step that fails is reported and the others still run.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+
+def register(sub):
+    p = sub.add_parser("reproduce", help="all of the paper's tables and figures (main job)",
+                       description="Reproduce Liebst (1998) on the built-in F-15: Tables 1-2, "
+                       "Figures 2, 4, 5, 6 and the critical derivatives, into one folder.")
+    p.add_argument("--out", type=Path, default=Path("out"), metavar="DIR",
+                   help="output folder (default ./out)")
+    p.add_argument("--quick", action="store_true",
+                   help="skip the periodic (wing-rock) orbits, the slowest step")
+    p.set_defaults(run=run)
+    return p
+
+
+def steps(out: Path, quick: bool) -> list[tuple[str, list[str]]]:
+    return [
+        ("Table 1: trim at the paper's Hopf alpha and at the model's",
+         ["trim", "--alpha", "21.5,20.821", "--json", str(out / "table1_trim.json"),
+          "--csv", str(out / "table1_trim.csv")]),
+        ("Table 2: modes at alpha 10 and 21.5 deg",
+         ["modes", "--alpha", "10,21.5", "--json", str(out / "table2_modes.json"),
+          "--csv", str(out / "table2_modes.csv")]),
+        ("Figure 4: root locus, alpha 5-35 deg", ["rootlocus", "--out", str(out)]),
+        ("Figure 5: wing-rock eigenvector at the Hopf point",
+         ["eigvec", "--alpha", "20.821", "--png", str(out / "figure5_eigenvector.png"),
+          "--json", str(out / "figure5_eigenvector.json")]),
+        ("Figure 2: bifurcation diagram in stabilator",
+         ["bifurcate", "--out", str(out / "bifurcation")]
+         + (["--periodic", "none"] if quick else [])),
+        ("Figure 6 and critical derivatives: onset prediction",
+         ["predict", "--full-model", "--figure6", "--sensitivity", "--out", str(out / "predict")]),
+    ]
+
+
+def run(args) -> int:
+    from ..cli import main
+
+    args.out.mkdir(parents=True, exist_ok=True)
+    failed = []
+    for title, argv in steps(args.out, args.quick):
+        print(f"\n== {title}  (wingrock {' '.join(argv)})", flush=True)
+        t = time.perf_counter()
+        try:
+            rc = main(argv)
+        except SystemExit as exc:  # argparse inside a step
+            rc = exc.code
+        print(f"-- {time.perf_counter() - t:.1f} s, exit {rc}", flush=True)
+        if rc:
+            failed.append(title)
+    if failed:
+        print(f"\nfailed steps: {failed}", file=sys.stderr)
+        return 1
+    print(f"\nall results in {args.out}/ (docs/validation.md compares them with the paper)")
+    return 0
