@@ -257,6 +257,27 @@ def test_lorenz_homoclinic_period_blow_up():
     np.testing.assert_allclose(np.diff(br.extra["mesh"][0]), 1.0 / st.ntst)
 
 
+def test_lorenz_saddle_cycles_stay_unstable_up_to_period_30():
+    """Far up the period blow-up (T to 30, multipliers 1e17 and beyond, orbits numerically at
+    the homoclinic orbit so that rho only varies in its 10th digit): the cycles stay saddles
+    (one multiplier outside) and no special point is reported.  The dominant multiplier is
+    split off by periodic orthogonal iteration; its sign, unreliable there, is not used."""
+    sigma, beta = 10.0, 8.0 / 3.0
+    rho_h = 470.0 / 19.0
+    e = np.sqrt(beta * (rho_h - 1))
+    hopf = SpecialPoint("hopf", 0, np.array([e, e, rho_h - 1]), rho_h, {})
+    st = PeriodicSettings(ntst=50, ds=0.1, ds_max=0.5, p_min=10.0, p_max=30.0, max_points=300,
+                          period_max=30.0)
+    br = continue_periodic_from_hopf(lorenz(sigma, beta), hopf, st)
+    assert br.stop_reason.startswith("period blow-up")
+    T = br.extra["period"]
+    assert T[-1] > 30.0 and abs(br.parameter[-1] - 13.9265574) < 1e-6
+    assert np.all(br.n_unstable == 1)
+    assert br.special_points == []
+    big = np.max(np.abs(br.eigenvalues[:, 1:]), axis=1)
+    assert np.all(big[T > 10] > 1e12)
+
+
 def test_adaptive_mesh_accuracy_near_homoclinic():
     """Lorenz orbit at rho = 13.94 (period ~3.2, sharp excursion): 40 adaptive intervals give
     the period of a 120-interval computation to 1e-7, a fixed uniform mesh only to ~1e-4."""

@@ -47,7 +47,8 @@ def transfer_matrices(
 class FloquetResult:
     multipliers: np.ndarray  # (n,) complex; [0] is the trivial multiplier
     defect: float  # |(A - B) z| / |z|: how far the flow direction is from an exact eigenvector
-    n_factors: int  # K, number of factors of the cyclic pencil
+    n_factors: int  # 1: monodromy matrix; K > 1: lifted cyclic matrix; -k: periodic split
+    # with a k-dimensional dominant (strongly unstable) subspace
 
 
 def _householder_with_first(v: np.ndarray) -> np.ndarray:
@@ -82,9 +83,11 @@ def floquet_multipliers(
     eigenvalues of Q^T (I - b v^T / v^T b) M Q on the complement Q of v.  For the exact flow
     b is parallel to v and this is the plain deflation; for the discretised orbit it makes a
     multiplier pass +1 where the discrete condensed system [M - I, b] loses rank, i.e. at the
-    folds of the discrete branch.  Otherwise the transfer matrices are grouped into K
-    factors of norm <= max_factor_norm and the lifted cyclic matrix is used (module
-    docstring), with the orthogonal deflation of the lifted flow direction.
+    folds of the discrete branch.  Otherwise (strongly unstable orbits, e.g. near a
+    homoclinic orbit) the dominant multipliers are split off by periodic orthogonal
+    iteration (`_periodic_split`, never forming the product); if no clear gap separates
+    them, the transfer matrices are grouped into K factors of norm <= max_factor_norm and the
+    lifted cyclic matrix is used (module docstring).
     The reported trivial multiplier is the eigenvalue closest to the Rayleigh quotient of the
     flow direction (its distance from 1 measures the discretisation error).
     """
@@ -96,7 +99,8 @@ def floquet_multipliers(
         flow = flow / d
         if period_responses is not None:
             period_responses = period_responses / d
-    M = _product(list(transfers))
+    with np.errstate(over="ignore", invalid="ignore"):
+        M = _product(list(transfers))
     finite = bool(np.all(np.isfinite(M)))
     ev_M = np.linalg.eigvals(M) if finite else np.full(n, np.nan + 0j)
     rho = float(np.max(np.abs(ev_M))) if finite else np.inf
@@ -107,25 +111,16 @@ def floquet_multipliers(
         mu = ev_M[np.argsort(np.abs(ev_M - 1.0))]
         return FloquetResult(multipliers=mu.astype(complex), defect=np.nan, n_factors=1)
     if rho <= max_spectral_radius:
-        vh = v0 / vnorm
-        defect = float(np.linalg.norm(M @ vh - vh))
-        rq = vh @ M @ vh
-        trivial = complex(ev_M[np.argmin(np.abs(ev_M - rq))])
-        if n == 1:
-            return FloquetResult(np.array([trivial], complex), defect, 1)
-        Q = _householder_with_first(v0)
-        Qp = Q[:, 1:]
-        Mp = Qp.T @ M @ Qp
+        b = None
         if period_responses is not None:
             b = np.zeros(n)
             for j in range(N):
                 b = transfers[j] @ b + period_responses[j]
-            vb = float(vh @ b)
-            if np.isfinite(vb) and abs(vb) > 1e-6 * np.linalg.norm(b):
-                Mp = Mp - np.outer(Qp.T @ b, vh @ M @ Qp) / vb
-        mu = np.linalg.eigvals(Mp).astype(complex)
-        mu = mu[np.lexsort((-mu.imag, -np.abs(mu)))]
+        trivial, mu, defect = _bordered(M, v0, b, ev_M)
         return FloquetResult(np.concatenate([[trivial], mu]), defect, 1)
+    split = _periodic_split(transfers, v0, period_responses, max_spectral_radius)
+    if split is not None:
+        return split
     # strongly unstable orbit: lifted cyclic matrix of K factors of moderate norm
     bounds = [0]
     factors = []
@@ -169,6 +164,107 @@ def floquet_multipliers(
         defect=defect,
         n_factors=K,
     )
+
+
+def _bordered(M: np.ndarray, v0: np.ndarray, b: np.ndarray | None, ev_M: np.ndarray | None = None):
+    """(trivial, nontrivial multipliers, defect) of a moderate monodromy matrix M with flow
+    direction v0 and period response b (bordered deflation, see floquet_multipliers)."""
+    n = M.shape[0]
+    vh = v0 / np.linalg.norm(v0)
+    defect = float(np.linalg.norm(M @ vh - vh))
+    if ev_M is None:
+        ev_M = np.linalg.eigvals(M)
+    rq = vh @ M @ vh
+    trivial = complex(ev_M[np.argmin(np.abs(ev_M - rq))])
+    if n == 1:
+        return trivial, np.zeros(0, complex), defect
+    Q = _householder_with_first(v0)
+    Qp = Q[:, 1:]
+    Mp = Qp.T @ M @ Qp
+    if b is not None:
+        vb = float(vh @ b)
+        if np.isfinite(vb) and abs(vb) > 1e-6 * np.linalg.norm(b):
+            Mp = Mp - np.outer(Qp.T @ b, vh @ M @ Qp) / vb
+    mu = np.linalg.eigvals(Mp).astype(complex)
+    return trivial, mu[np.lexsort((-mu.imag, -np.abs(mu)))], defect
+
+
+def _periodic_split(transfers, v0, period_responses, big: float, sweeps: int = 40):
+    """Multipliers of a strongly unstable orbit without forming the monodromy matrix.
+
+    Periodic orthogonal iteration through the N transfer matrices (a QR factorisation after
+    each, as for Lyapunov exponents) finds the k-dimensional dominant periodic invariant
+    subspaces D_j (multipliers above `big`, separated by a gap from the rest).  The
+    multipliers split into those of the dominant block (products of k x k blocks, kept
+    normalised with a separate log scale: no overflow) and those of the quotient map on the
+    orthogonal complements P_j, E_j = P_j+1^T M_j P_j, whose product is moderate and gets the
+    bordered deflation of the trivial multiplier (its eigenvector is P_0^T v).  This is the
+    block version of the periodic Schur decomposition; None if no clear gap is found.
+    """
+    N, n, _ = transfers.shape
+    # log-moduli estimates by periodic QR sweeps with all n columns
+    Q = np.eye(n)
+    logd = np.zeros(n)
+    for _ in range(3):
+        logd[:] = 0.0
+        for j in range(N):
+            Q, R = np.linalg.qr(transfers[j] @ Q)
+            logd += np.log(np.maximum(np.abs(np.diag(R)), 1e-300))
+    order = np.sort(logd)[::-1]
+    k = 0
+    for i in range(n - 1):
+        if order[i] > np.log(big) and order[i] - order[i + 1] > np.log(1e3):
+            k = i + 1
+    if k == 0 or k >= n:
+        return None
+    # converge the k-dimensional dominant subspace (periodic orthogonal iteration)
+    D0 = Q[:, :k]
+    Ds = None
+    for _ in range(sweeps):
+        Ds = [D0]
+        D = D0
+        for j in range(N):
+            D, _ = np.linalg.qr(transfers[j] @ D)
+            Ds.append(D)
+        DN = Ds[-1]
+        gap = np.linalg.norm(DN - D0 @ (D0.T @ DN))
+        D0 = DN
+        if gap < 1e-13:
+            break
+    else:
+        return None
+    Ds[0] = D0
+    Ds[-1] = D0  # the same basis at t = 0 and t = 1
+    Ps = []
+    for j in range(N):
+        Qc, _ = np.linalg.qr(Ds[j], mode="complete")
+        Ps.append(Qc[:, k:])
+    Ps.append(Ps[0])
+    E = np.eye(n - k)
+    H = np.eye(k)
+    logscale = 0.0
+    bq = np.zeros(n - k)
+    for j in range(N):
+        Mj = transfers[j]
+        Fj = Ps[j + 1].T @ Mj @ Ps[j]
+        E = Fj @ E
+        H = Ds[j + 1].T @ Mj @ Ds[j] @ H
+        sc = np.linalg.norm(H)
+        H /= sc
+        logscale += np.log(sc)
+        if period_responses is not None:
+            bq = Fj @ bq + Ps[j + 1].T @ period_responses[j]
+    c = Ps[0].T @ v0
+    if not (np.linalg.norm(c) > 0):
+        return None
+    trivial, mu_mod, defect = _bordered(E, c, bq if period_responses is not None else None)
+    hev = np.linalg.eigvals(H).astype(complex)
+    mag = np.log(np.maximum(np.abs(hev), 1e-300)) + logscale
+    mu_big = np.where(np.abs(hev) > 0, hev / np.maximum(np.abs(hev), 1e-300), 1.0) \
+        * np.exp(np.minimum(mag, 690.0))
+    mu = np.concatenate([mu_big, mu_mod])
+    mu = mu[np.lexsort((-mu.imag, -np.abs(mu)))]
+    return FloquetResult(np.concatenate([[trivial], mu]).astype(complex), defect, -k)
 
 
 def _product(factors: list[np.ndarray]) -> np.ndarray:

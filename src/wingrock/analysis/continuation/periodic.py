@@ -57,6 +57,10 @@ __all__ = [
 
 ProgressFn = Callable[[int, float, float, int], None]
 
+# real multipliers beyond this modulus: their sign is not used to detect events (see
+# _Engine._parities)
+_HUGE = 1e8
+
 
 @dataclass(frozen=True)
 class PeriodicSettings:
@@ -199,6 +203,7 @@ class _Engine:
             fd_step=settings.fd_step, state_weights=sw,
         )
         self.n = n
+        self._skip_huge = False
 
     # ---------------------------------------------------------------- norms
     def wvec(self, v: np.ndarray) -> np.ndarray:
@@ -307,10 +312,31 @@ class _Engine:
                        lin=None)
 
     # ------------------------------------------------------------ detection
+    def _parities(self, pt: _Pt) -> tuple[int, int]:
+        """(# real multipliers > 1, # real multipliers < -1), the trivial one excluded; real
+        multipliers beyond _HUGE in modulus are left out when both ends of the bracket being
+        examined have the same number of them (self._skip_huge): their sign is not reliable
+        (orbits numerically at a homoclinic orbit) and a sign change of such a multiplier
+        (a passage through infinity) is no change of stability."""
+        if not self._skip_huge:
+            return pt.n_gt1, pt.n_ltm1
+        nt = pt.mu[1:]
+        real = (nt.imag == 0) & (np.abs(nt) <= _HUGE)
+        tol = self.s.stability_tol
+        return (int(np.sum(real & (nt.real > 1 + tol))),
+                int(np.sum(real & (nt.real < -1 - tol))))
+
+    @staticmethod
+    def _n_huge(pt: _Pt) -> int:
+        nt = pt.mu[1:]
+        return int(np.sum((nt.imag == 0) & (np.abs(nt) > _HUGE)))
+
     def _flags(self, a: _Pt, b: _Pt):
         c = self.coll
-        P = (a.n_gt1 - b.n_gt1) % 2 == 1
-        M = (a.n_ltm1 - b.n_ltm1) % 2 == 1
+        self._skip_huge = self._n_huge(a) == self._n_huge(b) > 0
+        (ga, la), (gb, lb) = self._parities(a), self._parities(b)
+        P = (ga - gb) % 2 == 1
+        M = (la - lb) % 2 == 1
         F = np.sign(a.tau[c.ip]) * np.sign(b.tau[c.ip]) < 0
         dn = b.nu - a.nu
         return P, M, F, dn
@@ -368,10 +394,10 @@ class _Engine:
             return bool(pt.tau[c.ip] > 0), abs(pt.tau[c.ip])
         if kind == "bp_cycle":
             g = np.min(np.abs(nt[real].real - 1.0)) if np.any(real) else None
-            return pt.n_gt1 % 2, g
+            return self._parities(pt)[0] % 2, g
         if kind == "period_doubling":
             g = np.min(np.abs(nt[real].real + 1.0)) if np.any(real) else None
-            return pt.n_ltm1 % 2, g
+            return self._parities(pt)[1] % 2, g
         if kind == "torus":
             cx = ~real
             g = np.min(np.abs(np.abs(nt[cx]) - 1.0)) if np.any(cx) else None
