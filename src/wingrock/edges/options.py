@@ -74,3 +74,28 @@ def _default(obj):
     if isinstance(obj, complex):
         return {"real": obj.real, "imag": obj.imag}
     raise TypeError(f"cannot write {type(obj).__name__} as JSON")
+
+
+def add_feedback_options(parser: argparse.ArgumentParser) -> None:
+    """--kp/--kbeta/--kp-units: analyse the closed loop δa = −Kp·p − Kβ·β (paper §11)."""
+    g = parser.add_argument_group("feedback to the aileron (paper §11)")
+    g.add_argument("--kp", type=finite_float, default=0.0, metavar="DEG",
+                   help="roll-rate gain, deg of aileron per unit p*b/2V (paper: 50)")
+    g.add_argument("--kbeta", type=finite_float, default=0.0, metavar="DEG_PER_RAD",
+                   help="sideslip gain, deg of aileron per rad of sideslip (paper: 20)")
+    g.add_argument("--kp-units", choices=("p_hat", "rad_s"), default="p_hat",
+                   help="units of --kp: per unit p*b/2V (default) or per rad/s")
+
+
+def model_from_args(args):
+    """The built-in F-15's equations of motion, closed-loop when feedback gains are given."""
+    from ..aircraft import f15
+    from ..dynamics.eom import EquationsOfMotion
+
+    eom = EquationsOfMotion(f15())
+    if getattr(args, "kp", 0.0) or getattr(args, "kbeta", 0.0):
+        from ..analysis.feedback import ClosedLoop
+        from ..analysis.trigger import FeedbackGains
+
+        return ClosedLoop(eom, FeedbackGains(args.kp, args.kbeta, args.kp_units))
+    return eom

@@ -10,13 +10,11 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from ...aircraft import f15
 from ...analysis.bifurcation import bifurcation_study
 from ...analysis.continuation import Branch, SpecialPoint
 from ...dynamics.states import STATE_NAMES, STATE_UNITS_EDGE, state_to_edge_units
-from ...dynamics.eom import EquationsOfMotion
 from ..cli import InputError
-from ..options import finite_float
+from ..options import add_feedback_options, finite_float, model_from_args
 from ..plots import plot_bifurcation_diagram
 
 
@@ -37,6 +35,7 @@ def register(sub):
                    help="periodic orbits from the lateral Hopf points (default), from all "
                         "Hopf points, or none")
     p.add_argument("--out", type=Path, default=Path("out/bifurcation"), metavar="DIR")
+    add_feedback_options(p)
     p.set_defaults(run=run)
     return p
 
@@ -71,7 +70,7 @@ def run(args) -> int:
                              "data's -30 to 30 deg")
     if args.from_deg == args.to_deg:
         raise InputError("--from and --to must differ")
-    eom = EquationsOfMotion(f15())
+    eom = model_from_args(args)
     periodic = {"lateral": True, "all": "all", "none": False}[args.periodic]
     bar = tqdm(desc="continuation", unit="pt", leave=False)
 

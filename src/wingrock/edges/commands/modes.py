@@ -13,7 +13,8 @@ from ...analysis.modes import mode_named
 from ...analysis.rootlocus import modes_at_alpha, root_locus
 from ...dynamics.eom import EquationsOfMotion
 from ..cli import InputError
-from ..options import add_output_options, finite_float, float_list, write_csv, write_json
+from ..options import (add_feedback_options, add_output_options, finite_float, float_list,
+                       model_from_args, write_csv, write_json)
 from ..plots import plot_eigenvector, plot_root_locus
 
 MODE_FIELDS = ["alpha_deg", "stabilator_deg", "V_ft_s", "extrapolated", "mode", "real", "imag",
@@ -28,6 +29,7 @@ def register(sub):
     p.add_argument("--alpha", type=float_list, required=True, metavar="DEG",
                    help="angle(s) of attack, deg ('10,21.5' or '5:35:1')")
     add_output_options(p)
+    add_feedback_options(p)
     p.set_defaults(run=run_modes)
 
     r = sub.add_parser("rootlocus", help="root locus along the trimmed branch (Figure 4)",
@@ -38,6 +40,7 @@ def register(sub):
     r.add_argument("--step", type=finite_float, default=0.5, metavar="DEG")
     r.add_argument("--out", type=Path, default=Path("out"), metavar="DIR",
                    help="folder for rootlocus.png/.csv/.json (default ./out)")
+    add_feedback_options(r)
     r.set_defaults(run=run_rootlocus)
 
     e = sub.add_parser("eigvec", help="eigenvector magnitudes of one mode (Figure 5)",
@@ -74,7 +77,7 @@ def _print_modes(rows):
 
 
 def run_modes(args) -> int:
-    eom = EquationsOfMotion(f15())
+    eom = model_from_args(args)
     points = [modes_at_alpha(eom, math.radians(a)) for a in args.alpha]
     rows = _rows(points)
     if str(args.json) != "-":
@@ -88,7 +91,7 @@ def run_rootlocus(args) -> int:
     if args.step <= 0 or args.alpha_to <= args.alpha_from:
         raise InputError(f"need --from < --to and --step > 0, got {args.alpha_from}, "
                          f"{args.alpha_to}, {args.step}")
-    eom = EquationsOfMotion(f15())
+    eom = model_from_args(args)
     alphas = np.arange(args.alpha_from, args.alpha_to + 1e-9, args.step)
     with tqdm(total=len(alphas), desc="root locus", unit="trim", leave=False) as bar:
         locus = root_locus(eom, np.radians(alphas), progress=lambda i, n: bar.update(1))
@@ -103,7 +106,10 @@ def run_rootlocus(args) -> int:
                                         "crossings": crossings,
                                         "failures": [{"alpha_deg": math.degrees(a), "reason": s}
                                                      for a, s in locus.failures]})
-    plot_root_locus(locus, out / "rootlocus.png")
+    title = "Root locus, trimmed wings-level flight"
+    if getattr(eom, "gains", None) is not None:
+        title += f" — closed loop {eom.gains.label()}"
+    plot_root_locus(locus, out / "rootlocus.png", title=title)
     print("stability crossings along the trimmed branch:")
     for c in crossings:
         print(f"  {c['mode']:<18} {c['direction']:<14} alpha {c['alpha_deg']:8.4f} deg  "
