@@ -414,7 +414,7 @@ class Collocation:
 
         With lin0 (e.g. the Jacobian at the previous point of the branch) the iteration starts
         as a chord method: only the residual is evaluated (one call of f on the mesh instead of
-        2n+3 for the Jacobian) while the update contracts by at least a factor 2 per
+        2n+3 for the Jacobian) while the update contracts by at least a factor 3 per
         iteration; otherwise the Jacobian is re-evaluated at the current iterate (Newton).
         Converged when the update is below tol * (1 + max |value|) for every state (max over
         the orbit), the period and the parameter; the linearisation at the solution is then
@@ -448,7 +448,7 @@ class Collocation:
                 return X, self.linearize(X, phase, c, c0), it
             if fresh and it >= 3 and err > 2.0 * prev:
                 raise NewtonFailure("diverged", f"Newton diverging (update {err:.3g})")
-            if err <= 0.5 * prev:  # contracting: keep the Jacobian (chord step)
+            if err <= 0.3 * prev:  # contracting: keep the Jacobian (chord step)
                 G = self.residual(X, phase, c, c0)
                 fresh = False
             else:  # Newton step with the Jacobian at the current iterate

@@ -50,6 +50,12 @@ class FloquetResult:
     n_factors: int  # 1: monodromy matrix; K > 1: lifted cyclic matrix; -k: periodic split
     # with a k-dimensional dominant (strongly unstable) subspace
 
+    @property
+    def strongly_unstable(self) -> bool:
+        """Multipliers beyond max_spectral_radius: the moderate ones carry roundoff amplified
+        by the dominant growth; |trivial - 1| measures it."""
+        return self.n_factors != 1
+
 
 def _householder_with_first(v: np.ndarray) -> np.ndarray:
     """Orthogonal matrix whose first column is v / |v|."""
@@ -175,9 +181,18 @@ def _bordered(M: np.ndarray, v0: np.ndarray, b: np.ndarray | None, ev_M: np.ndar
     if ev_M is None:
         ev_M = np.linalg.eigvals(M)
     rq = vh @ M @ vh
-    trivial = complex(ev_M[np.argmin(np.abs(ev_M - rq))])
+    k0 = int(np.argmin(np.abs(ev_M - rq)))
+    trivial = complex(ev_M[k0])
     if n == 1:
         return trivial, np.zeros(0, complex), defect
+    if np.min(np.abs(ev_M - 1.0)) > 0.5:
+        # the discrete monodromy matrix has no multiplier near 1 (the discretisation has
+        # lost the trivial one, e.g. long passages near a saddle): the bordered deflation
+        # would turn that error into a spurious multiplier; drop the one closest to 1
+        # instead (AUTO's rule)
+        k1 = int(np.argmin(np.abs(ev_M - 1.0)))
+        mu = np.delete(ev_M, k1).astype(complex)
+        return complex(ev_M[k1]), mu[np.lexsort((-mu.imag, -np.abs(mu)))], defect
     Q = _householder_with_first(v0)
     Qp = Q[:, 1:]
     Mp = Qp.T @ M @ Qp
@@ -262,6 +277,22 @@ def _periodic_split(transfers, v0, period_responses, big: float, sweeps: int = 4
     mag = np.log(np.maximum(np.abs(hev), 1e-300)) + logscale
     mu_big = np.where(np.abs(hev) > 0, hev / np.maximum(np.abs(hev), 1e-300), 1.0) \
         * np.exp(np.minimum(mag, 690.0))
+    # Liouville: the product of all multipliers is det M = prod det M_j (accurate, from the
+    # per-interval determinants).  Near a homoclinic orbit roundoff amplified by the dominant
+    # growth can destroy the moderate multipliers (the trivial one is lost, spurious ones
+    # appear near the unit circle); the determinant then tells: with a single nontrivial
+    # moderate multiplier it is determined by det M / (prod of the dominant ones).
+    sign, logdets = np.linalg.slogdet(transfers)
+    logdet = float(np.sum(logdets))
+    detsign = float(np.prod(sign))
+    log_mod = logdet - float(np.sum(mag))
+    have = float(np.sum(np.log(np.maximum(np.abs(mu_mod), 1e-300)))) + np.log(
+        max(abs(trivial), 1e-300))
+    if np.isfinite(log_mod) and abs(have - log_mod) > np.log(10.0) and len(mu_mod) == 1:
+        sgn = detsign * float(np.prod(np.sign(mu_big.real)))
+        mu_mod = np.array([sgn * np.exp(max(log_mod, -690.0))], complex)
+        trivial = 1.0 + 0j if abs(trivial - 1) > 0.5 else trivial
+        defect = np.inf  # flags the replacement (trivial multiplier not computed)
     mu = np.concatenate([mu_big, mu_mod])
     mu = mu[np.lexsort((-mu.imag, -np.abs(mu)))]
     return FloquetResult(np.concatenate([[trivial], mu]).astype(complex), defect, -k)

@@ -60,6 +60,8 @@ ProgressFn = Callable[[int, float, float, int], None]
 # real multipliers beyond this modulus: their sign is not used to detect events (see
 # _Engine._parities)
 _HUGE = 1e8
+# |dp/ds| below this at both ends of a step: a sign change is noise, not a fold
+_DPDS_NOISE = 1e-8
 
 
 @dataclass(frozen=True)
@@ -71,11 +73,12 @@ class PeriodicSettings:
         Gauss-Legendre; polynomial degree NCOL).
     Step control (pseudo-arclength, in the norm described in the module docstring)
         ds: first step; ds_min: stop when a failing step must go below it; ds_max: largest
-        step. step_grow / step_shrink: factors after easy (<= fast_newton iterations and at most
-        one Jacobian evaluation) / hard (>= slow_newton iterations or >= 3 Jacobian
-        evaluations) steps; failed steps are halved.  The corrector starts as a chord method
-        with the Jacobian of the previous point (see Collocation.newton), so iterations are
-        cheap (one batched call of f each) and their number is larger than for Newton.
+        step. After each step ds is multiplied by sqrt(target_deviation / d), d = distance
+        between corrector and predictor / ds (~ turn of the tangent per step, rad), limited
+        to [step_shrink, step_grow]; a hard step (>= slow_newton iterations or >= 3 Jacobian
+        evaluations) shrinks it by step_shrink; failed steps are halved.  The corrector
+        starts as a chord method with the Jacobian of the previous point (see
+        Collocation.newton).
         parameter_weight, period_weight: theta_p, theta_T of the norm; state_weights: optional
         per-state weights w (length n) of the orbit part.
     Stops
@@ -118,7 +121,7 @@ class PeriodicSettings:
     period_max: float = math.inf
     initial_amplitude: float = 1e-3
     newton_tol: float = 1e-9
-    newton_max_iter: int = 15
+    newton_max_iter: int = 20
     adapt_every: int = 3
     mesh_floor: float = 0.02
     remesh_ratio: float = 1.2
@@ -127,8 +130,8 @@ class PeriodicSettings:
     state_weights: tuple[float, ...] | None = None
     step_grow: float = 1.5
     step_shrink: float = 0.5
-    fast_newton: int = 7
-    slow_newton: int = 12
+    target_deviation: float = 0.3
+    slow_newton: int = 14
     stability_tol: float = 0.0
     detect_special_points: bool = True
     locate_tol: float = 1e-9
@@ -142,7 +145,7 @@ class PeriodicSettings:
                 raise ValueError(f"PeriodicSettings: {msg}")
 
         for name in ("ntst", "ncol", "max_points", "newton_max_iter", "adapt_every",
-                     "fast_newton", "slow_newton", "max_locate_iter", "profile_points"):
+                     "slow_newton", "max_locate_iter", "profile_points"):
             v = getattr(self, name)
             need(isinstance(v, (int, np.integer)) and not isinstance(v, bool),
                  f"{name} must be an integer, got {v!r}")
@@ -160,6 +163,8 @@ class PeriodicSettings:
         need(self.p_min < self.p_max, "need p_min < p_max")
         need(self.period_max > 0, "period_max must be positive")
         need(self.step_grow >= 1.0, "step_grow must be >= 1")
+        need(np.isfinite(self.target_deviation) and self.target_deviation > 0,
+             "target_deviation must be positive")
         need(0.0 < self.step_shrink <= 1.0, "step_shrink must be in (0, 1]")
         need(self.parameter_weight > 0, "parameter_weight must be positive")
         need(self.period_weight >= 0, "period_weight must be >= 0")
@@ -190,6 +195,7 @@ class _Pt:
     n_ltm1: int = 0
     phase: np.ndarray | None = field(default=None, repr=False)
     lin: object | None = field(default=None, repr=False)  # linearisation at X (while needed)
+    strongly_unstable: bool = False
 
 
 class _Engine:
@@ -233,12 +239,22 @@ class _Engine:
         scale = 1.0 + np.max(np.abs(U), axis=0)
         fr = floquet_multipliers(transfers, flow, period_responses=tresp, scale=scale)
         pt = _Pt(X=X.copy(), tau=tau, mu=fr.multipliers, defect=fr.defect,
-                 mesh=c.mesh.copy(), s=s, iters=iters, lin=lin)
+                 mesh=c.mesh.copy(), s=s, iters=iters, lin=lin,
+                 strongly_unstable=fr.strongly_unstable)
         self.classify_stability(pt)
         return pt
 
     def classify_stability(self, pt: _Pt, tol: float | None = None) -> None:
+        """Counts of multipliers outside the unit circle (trivial one excluded).
+
+        For strongly unstable orbits (dominant multipliers beyond 1e4) the moderate
+        multipliers carry roundoff amplified by the dominant growth, of the size of the
+        trivial multiplier's distance from 1; a multiplier then counts as outside only if
+        |mu| > 1 + 2 |mu_trivial - 1| (near a homoclinic orbit the discrete monodromy loses
+        its trivial multiplier and shows spurious ones near the unit circle)."""
         tol = self.s.stability_tol if tol is None else tol
+        if pt.strongly_unstable:
+            tol = max(tol, 2.0 * abs(pt.mu[0] - 1.0))
         nt = pt.mu[1:]
         real = nt.imag == 0
         pt.nu = int(np.sum(np.abs(nt) > 1 + tol))
@@ -323,6 +339,8 @@ class _Engine:
         nt = pt.mu[1:]
         real = (nt.imag == 0) & (np.abs(nt) <= _HUGE)
         tol = self.s.stability_tol
+        if pt.strongly_unstable:
+            tol = max(tol, 2.0 * abs(pt.mu[0] - 1.0))
         return (int(np.sum(real & (nt.real > 1 + tol))),
                 int(np.sum(real & (nt.real < -1 - tol))))
 
@@ -337,7 +355,10 @@ class _Engine:
         (ga, la), (gb, lb) = self._parities(a), self._parities(b)
         P = (ga - gb) % 2 == 1
         M = (la - lb) % 2 == 1
-        F = np.sign(a.tau[c.ip]) * np.sign(b.tau[c.ip]) < 0
+        # a sign change of dp/ds counts as a fold unless dp/ds is at noise level at both
+        # ends (branch numerically vertical, e.g. at a homoclinic orbit)
+        F = (np.sign(a.tau[c.ip]) * np.sign(b.tau[c.ip]) < 0
+             and max(abs(a.tau[c.ip]), abs(b.tau[c.ip])) > _DPDS_NOISE)
         dn = b.nu - a.nu
         return P, M, F, dn
 
@@ -643,6 +664,7 @@ def _run(
             base.s = 0.0
             try:
                 new = eng.step(base, ds)
+                deviation = eng.wnorm(new.X - base.X - ds * base.tau) / ds
             except NewtonFailure as exc:
                 last_failure = str(exc)
                 last_failure_reason = exc.reason
@@ -666,9 +688,14 @@ def _run(
                 hit = s.p_min
             if hit is not None:
                 landed = eng.land_on_parameter(base, new, hit)
-                stop = f"parameter bound {parameter_name}={hit:.8g} reached"
-                if landed is None:
+                if landed is None:  # the step overshot too far to land: shorten it
+                    ds *= 0.5
+                    if ds >= s.ds_min:
+                        continue
+                    stop = (f"parameter bound {parameter_name}={hit:.8g} (the last step could "
+                            "not be put on the bound)")
                     break
+                stop = f"parameter bound {parameter_name}={hit:.8g} reached"
                 new = landed
             if s.detect_special_points:
                 for kind, pt, a, b in eng.detect(base, base, new, new.s):
@@ -685,10 +712,13 @@ def _run(
                 stop = (f"period blow-up: approaching a homoclinic orbit (period "
                         f"{new.X[c.iT]:.6g} > period_max {s.period_max:.6g})")
                 break
-            if new.iters <= s.fast_newton and new.jacobians <= 1:
-                ds = min(ds * s.step_grow, s.ds_max)
-            elif new.iters >= s.slow_newton or new.jacobians >= 3:
-                ds = max(ds * s.step_shrink, s.ds_min)
+            # geometric step control: keep the corrector's distance from the predictor near
+            # target_deviation * ds (~ the turn of the tangent per step, in radians)
+            factor = np.sqrt(s.target_deviation / max(deviation, 1e-12))
+            factor = min(max(factor, s.step_shrink), s.step_grow)
+            if new.iters >= s.slow_newton or new.jacobians >= 3:
+                factor = min(factor, s.step_shrink)
+            ds = min(max(ds * factor, s.ds_min), s.ds_max)
             since_remesh += 1
             if s.adapt_every and since_remesh >= s.adapt_every:
                 since_remesh = 0
@@ -878,7 +908,10 @@ def continue_periodic(
             2-norm |x(t) - mean| (mean = time average of the orbit), units of the problem;
             "state_max", "state_min", "mean" (N, n); "profiles" (N, profile_points, n) at
             phases linspace(0, 1, profile_points); "trivial_multiplier_error" |mu_0 - 1| and
-            "floquet_defect" (accuracy indicators); "mesh" (N, NTST+1) the mesh of each orbit;
+            "floquet_defect" |M v - v| for the unit flow direction v (accuracy indicators;
+            inf: near a homoclinic orbit the moderate multipliers were lost to roundoff and
+            the nontrivial one was taken from Liouville's formula det M = prod mu);
+            "mesh" (N, NTST+1) the mesh of each orbit;
         special_points: "fold_cycle", "period_doubling", "torus", "bp_cycle",
             "stability_change", index = index of the branch point before, state = orbit at
             phase 0, data with "period", "multipliers", "multiplier" (the critical one),
