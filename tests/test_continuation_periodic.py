@@ -268,14 +268,26 @@ def test_lorenz_saddle_cycles_stay_unstable_up_to_period_30():
     hopf = SpecialPoint("hopf", 0, np.array([e, e, rho_h - 1]), rho_h, {})
     st = PeriodicSettings(ntst=50, ds=0.1, ds_max=0.5, p_min=10.0, p_max=30.0, max_points=300,
                           period_max=30.0)
-    br = continue_periodic_from_hopf(lorenz(sigma, beta), hopf, st)
-    assert br.stop_reason.startswith("period blow-up")
-    T = br.extra["period"]
-    assert T[-1] > 30.0 and abs(br.parameter[-1] - 13.9265574) < 1e-6
-    assert np.all(br.n_unstable == 1)
-    assert br.special_points == []
-    big = np.max(np.abs(br.eigenvalues[:, 1:]), axis=1)
-    assert np.all(big[T > 10] > 1e12)
+
+    def jac(x, rho):  # exact, and batched (as the AUTO-07p oracle's complex-step Jacobian)
+        x = np.asarray(x, float)
+        A = np.zeros(x.shape[:-1] + (3, 3))
+        A[..., 0, 0], A[..., 0, 1] = -sigma, sigma
+        A[..., 1, 0], A[..., 1, 1], A[..., 1, 2] = rho - x[..., 2], -1.0, -x[..., 0]
+        A[..., 2, 0], A[..., 2, 1], A[..., 2, 2] = x[..., 1], x[..., 0], -beta
+        dp = np.zeros(x.shape)
+        dp[..., 1] = x[..., 0]
+        return A, dp
+
+    for jacobian in (None, jac):
+        br = continue_periodic_from_hopf(lorenz(sigma, beta), hopf, st, jacobian=jacobian)
+        assert br.stop_reason.startswith("period blow-up")
+        T = br.extra["period"]
+        assert T[-1] > 30.0 and abs(br.parameter[-1] - 13.9265574) < 1e-6
+        assert np.all(br.n_unstable == 1)
+        assert br.special_points == []
+        big = np.max(np.abs(br.eigenvalues[:, 1:]), axis=1)
+        assert np.all(big[T > 10] > 1e12)
 
 
 def test_adaptive_mesh_accuracy_near_homoclinic():
