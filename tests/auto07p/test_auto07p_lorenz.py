@@ -112,7 +112,7 @@ def test_lorenz_orbits_wingrock_vs_auto(lorenz_auto):
     # (both NTST = 50; what is left is discretisation and interpolation between AUTO's points)
     assert np.max(np.abs(rho_a - wr.parameter[sel_w])) < 1e-3
     # every orbit of the family is a saddle cycle (AUTO: one multiplier > 1 throughout);
-    # wingrock agrees while the period is moderate (see the xfail below beyond)
+    # wingrock agrees while the period is moderate (and beyond: the test below)
     assert not wr.stable[T < 10.0].any()
 
 
@@ -129,11 +129,6 @@ def _wingrock_lorenz_orbits():
 
 @needs_wingrock
 @needs_wingrock_periodic
-@pytest.mark.xfail(strict=True, reason=(
-    "wingrock defect found by this oracle: near the homoclinic orbit (T > ~10) wingrock's "
-    "Floquet multipliers lose the large one (|mu| ~ 1e-11 instead of >> 1), so it calls the "
-    "saddle cycles stable and labels spurious bp_cycle / period_doubling points at "
-    "rho = 13.9265574; AUTO-07p: unstable throughout, no label there"))
 def test_lorenz_orbit_stability_near_homoclinic_wingrock_vs_auto(lorenz_auto):
     origin, cplus, orbits = lorenz_auto
     wr = _wingrock_lorenz_orbits()
