@@ -21,8 +21,10 @@ and located. How:
   when it fits no label;
 * a single event is located by a safeguarded secant (Illinois) iteration on its test
   function, each evaluation being a corrector solve on the hyperplane through a point of
-  the cubic Hermite interpolant of the step; a test function that jumps instead of passing
-  through zero shows that the step jumped to another branch: the step is rejected.
+  the cubic Hermite interpolant of the step, started on that arc (never along the tangent
+  of a solution near a branch point, which may point along the other branch); a test
+  function that jumps instead of passing through zero shows that the step jumped to another
+  branch: the step is rejected.
 """
 
 from __future__ import annotations
@@ -342,6 +344,19 @@ class _Probe:
     t: float
 
 
+def _accurate_tangent(ctx: _Ctx, p: _Point) -> np.ndarray:
+    """Tangent at the point p from df/du at p itself, by ``jacobian_accurate`` (p.tau is from
+    the corrector's last iterate); p.tau if that fails."""
+    u = _u(ctx, p.y)
+    try:
+        A, fp = ctx.problem.jacobian_accurate(u[:ctx.n], u[ctx.n])
+        if not (np.all(np.isfinite(A)) and np.all(np.isfinite(fp))):
+            return p.tau
+        return tangent(scaled_jacobian(A, fp, ctx.s), p.tau)[0]
+    except (CorrectorFailure, np.linalg.LinAlgError, ValueError, FloatingPointError):
+        return p.tau
+
+
 def _locate(ctx: _Ctx, a: _Point, b: _Point, an: _Analysis, ev: _Event) -> _Probe | None:
     """Root of the event's test function between a and b; None if it cannot be bracketed."""
     st = ctx.settings
@@ -367,24 +382,38 @@ def _locate(ctx: _Ctx, a: _Point, b: _Point, an: _Analysis, ev: _Event) -> _Prob
     if (g0 > 0) == (g1 > 0):
         return None
 
-    known: list[tuple[float, np.ndarray, np.ndarray]] = [(0.0, a.y, a.tau), (1.0, b.y, b.tau)]
+    ta, tb = a.tau, b.tau
+    if ev.test == "det":
+        # near a branch point the tangent is ill-conditioned (its error is that of df/du over
+        # the distance to the point): the arc of the probes from accurate end Jacobians
+        ta, tb = _accurate_tangent(ctx, a), _accurate_tangent(ctx, b)
+
+    def hermite(t: float) -> np.ndarray:
+        return ((2 * t**3 - 3 * t**2 + 1) * a.y
+                + (t**3 - 2 * t**2 + t) * L * ta + (-2 * t**3 + 3 * t**2) * b.y
+                + (t**3 - t**2) * L * tb)
+
+    # (t, offset of the solution from the Hermite arc): the arc interpolates a and b
+    known: list[tuple[float, np.ndarray]] = [(0.0, np.zeros_like(a.y)), (1.0, np.zeros_like(a.y))]
+    # solutions much nearer a branch point than the ends (|det| small) are ill-conditioned
+    # across the branch (rounding over the small singular value of df/du): no guesses from them
+    det_floor = 1e-2 * min(abs(a.det), abs(b.det))
 
     def probe(t: float) -> _Probe:
         # hyperplane d.y = d.H(t) through the cubic Hermite point H(t) of the step; initial
-        # guess: from the nearest solution already known, along its tangent to the hyperplane
-        yh = ((2 * t**3 - 3 * t**2 + 1) * a.y
-              + (t**3 - 2 * t**2 + t) * L * a.tau + (-2 * t**3 + 3 * t**2) * b.y
-              + (t**3 - t**2) * L * b.tau)
+        # guess: H(t) shifted by the offset of the nearest well-conditioned solution already
+        # known from the arc (the offset is in its hyperplane, so the guess is in this one).
+        # Not along the tangent of that solution: near a branch point the tangent may point
+        # along the other branch, and a guess along it lands there.
+        yh = hermite(t)
         gamma = float(d @ yh)
-        _, yk, tk = min(known, key=lambda k: abs(k[0] - t))
-        dt = float(d @ tk)
-        yg = yk + tk * ((gamma - float(d @ yk)) / dt) if dt > 0.1 else yh
-        cor = correct(ctx.problem, yg, d, gamma, ctx.s, st)
+        _, off = min(known, key=lambda k: abs(k[0] - t))
+        cor = correct(ctx.problem, yh + off, d, gamma, ctx.s, st)
         u = cor.y * ctx.s
-        if ctx.problem.jacobian is not None:  # analytic: the last Newton iterate's is accurate
-            A, fp = cor.A, cor.fp
-        else:
-            A, fp = ctx.problem.jacobian_accurate(u[:n], u[n])
+        # the Jacobian at the solution (the corrector's is at its last iterate, off by up to
+        # newton_tol * max(1, |y|_inf): near a branch point that is enough to turn the
+        # tangent and to shift the zero of the test function)
+        A, fp = ctx.problem.jacobian_accurate(u[:n], u[n])
         if not (np.all(np.isfinite(A)) and np.all(np.isfinite(fp))):
             raise CorrectorFailure(f"non-finite Jacobian at p={u[n]:.10g}")
         J = scaled_jacobian(A, fp, ctx.s)
@@ -401,7 +430,8 @@ def _locate(ctx: _Ctx, a: _Point, b: _Point, an: _Analysis, ev: _Event) -> _Prob
             g = float(lt.real)
         else:
             g = float(tau[n]) if ev.test == "tau_p" else float(det)
-        known.append((t, cor.y, tau))
+        if abs(det) >= det_floor:
+            known.append((t, cor.y - yh))
         return _Probe(g, cor.y, A, fp, tau, det, lam, t)
 
     # Brent's method on t in [0, 1] (end values known; each evaluation is a corrector solve)
@@ -454,6 +484,13 @@ def _locate(ctx: _Ctx, a: _Point, b: _Point, an: _Analysis, ev: _Event) -> _Prob
     tr = right.min() if right.size else 1.0
     if abs(best.g) > max(1e-3, 10 * xtol) * gscale and (tr - tl) <= 2 * xtol:
         raise _Jump(f"test function of {ev.kind} jumps at t={best.t:.6g}")
+    if ev.test == "det":
+        # at the branch point the tangent from df/du is undetermined (any direction in its
+        # two-dimensional null space): that of the branch followed is the arc's
+        t = best.t
+        hd = ((6 * t**2 - 6 * t) * (a.y - b.y) + (3 * t**2 - 4 * t + 1) * L * ta
+              + (3 * t**2 - 2 * t) * L * tb)
+        best.tau = hd / np.linalg.norm(hd)
     return best
 
 
