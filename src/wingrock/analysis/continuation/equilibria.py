@@ -139,7 +139,11 @@ def _check_step(ctx: _Ctx, a: _Point, b: _Point, y_pred: np.ndarray, ds: float) 
     st = ctx.settings
     e = float(np.linalg.norm(b.y - y_pred))
     ads = abs(ds)
-    if e > st.max_correction * ads:
+    # the corrected point is only known to the corrector's convergence tolerance (newton_tol
+    # relative to the size of the point, as in `correct`): offsets below ten times that are
+    # noise, whatever the step (with large states in the unit norm it can exceed ds_min)
+    noise = 10.0 * st.newton_tol * max(1.0, float(np.max(np.abs(y_pred))))
+    if e > st.max_correction * ads + noise:
         raise CorrectorFailure(
             f"corrector moved {e:.3g} from the predictor (> {st.max_correction} * |ds|)")
     c = float(a.tau @ b.tau)
@@ -150,7 +154,7 @@ def _check_step(ctx: _Ctx, a: _Point, b: _Point, y_pred: np.ndarray, ds: float) 
     # |ds| * |tau_b - tau_a| (all the turning at the start), ~ half of that for a circle.
     # A larger offset means the corrector went to some other solution.
     dtau = float(np.linalg.norm(b.tau - a.tau))
-    slack = 1e-4 * ads + 10.0 * st.newton_tol
+    slack = 1e-4 * ads + noise  # tangents to ~1e-4 rad, points to the corrector's noise
     ratio = (e - slack) / max(ads * dtau, 1e-300)
     if ratio <= 0.7:
         return
