@@ -124,7 +124,10 @@ def bifurcation_study(eom: EquationsOfMotion, start_deg: float = -2.0, from_deg:
             lateral = np.sum(np.abs(q[[1, 3, 5, 6]]) ** 2) > np.sum(np.abs(q[[0, 2, 4, 7]]) ** 2)
             if periodic != "all" and not lateral:
                 continue
-            ps = periodic_settings or PeriodicSettings(p_min=lo, p_max=hi, max_points=300)
+            # 80 mesh intervals: the F-15's kinks (β smoothers, α segments) need them for
+            # multipliers accurate to ~1e-3 (40 give ~1e-2 near the folds; docs/validation.md)
+            ps = periodic_settings or PeriodicSettings(ntst=80, p_min=lo, p_max=hi,
+                                                       max_points=300)
             for sign in (1, -1):
                 br = continue_periodic_from_hopf(
                     problem.f, hopf, ps, jacobian=problem.jacobian, direction=sign,
