@@ -145,6 +145,62 @@ def test_transcritical_switch_by_branching_equation():
         assert np.all(b2.n_unstable == (0 if d > 0 else 1))  # exchange of stability
 
 
+# badly scaled pitchfork: X = x1 - 0.37 (V - 300) obeys X' ~ p X - X^3 and V ~ 300 + 100 p, so
+# in the unit norm the branch X = 0 runs along (37, 100, 1) with steps of several units, and
+# the bifurcating branch X = +-sqrt(p), V = 300 + 200 p bends at once towards it
+SC_K, SC_C, SC_M = 100.0, 100.0, 0.37
+
+
+def scaled_pitchfork(x, p):
+    V = x[..., 1]
+    X = x[..., 0] - SC_M * (V - 300.0)
+    return np.stack([p * X - X ** 3, -(V - 300.0 - SC_K * p) + SC_C * X ** 2], -1)
+
+
+def scaled_pitchfork_jacobian(x, p):
+    X = x[0] - SC_M * (x[1] - 300.0)
+    g = p - 3 * X ** 2
+    return (np.array([[g, -SC_M * g], [2 * SC_C * X, -2 * SC_C * SC_M * X - 1.0]]),
+            np.array([X, SC_K]))
+
+
+@pytest.mark.parametrize("ds_max", [1.0, 2.0, 5.0])
+@pytest.mark.parametrize("jacobian", [None, scaled_pitchfork_jacobian], ids=["fd", "analytic"])
+def test_pitchfork_crossed_in_the_unit_norm_with_badly_scaled_states(ds_max, jacobian):
+    """Regression (F-15 branch 1 in the default norm stopped at its pitchfork): the branch
+    point is labelled and located, and the continuation goes on along the same branch to the
+    bound. (Near the branch point the tangent from df/du is ill-conditioned; guesses along it
+    made the location's probes land on the other branch, the test function seemed to jump,
+    every step across was rejected and the steps shrank onto the branch point.)"""
+    prob = EquilibriumProblem(scaled_pitchfork, [-SC_M * SC_K, 300.0 - SC_K], -1.0,
+                              jacobian=jacobian)
+    st = ContinuationSettings(ds=0.05, ds_max=ds_max, p_min=-1.0, p_max=1.0)
+    br = continue_equilibria(prob, st)
+    assert "p_max" in br.stop_reason and br.parameter[-1] == pytest.approx(1.0, abs=1e-12)
+    assert [sp.kind for sp in br.special_points] == ["bp"]
+    bp = br.special_points[0]
+    assert bp.data.get("located", True) and "note" not in bp.data
+    assert abs(bp.parameter) < 1e-9 and abs(bp.state[1] - 300.0) < 1e-7
+    X = br.states[:, 0] - SC_M * (br.states[:, 1] - 300.0)
+    assert np.max(np.abs(X)) < 1e-9  # stayed on X = 0
+    assert np.allclose(br.states[:, 1], 300.0 + SC_K * br.parameter, atol=1e-9, rtol=0)
+    assert np.all(br.n_unstable[: bp.index + 1] == 0) and np.all(br.n_unstable[bp.index + 1:] == 1)
+    assert_stability_changes_labelled(br)
+    # the tangent is that of the branch followed, the switching direction the other one
+    t = np.array([SC_M * SC_K, SC_K, 1.0])
+    assert np.allclose(bp.data["tangent"], t / np.linalg.norm(t), atol=1e-6)
+    assert np.allclose(bp.data["switch_direction"], [1, 0, 0], atol=1e-6)
+    # few steps: the branch point did not make them shrink for good
+    assert len(br) < 3 * (2 * np.linalg.norm(t) / ds_max) + 40
+    for d in (+1, -1):
+        b2 = switch_branch(prob, bp, st, direction=d)
+        assert "p_max" in b2.stop_reason
+        X2 = b2.states[:, 0] - SC_M * (b2.states[:, 1] - 300.0)
+        assert np.all(np.sign(X2) == d)
+        assert np.allclose(X2, d * np.sqrt(b2.parameter), atol=1e-7, rtol=0)
+        assert np.allclose(b2.states[:, 1], 300.0 + (SC_K + SC_C) * b2.parameter, atol=1e-6, rtol=0)
+
+
 def test_closed_loop_stops_after_one_turn():
     prob = EquilibriumProblem(lambda x, p: (x[..., 0] ** 2 + p ** 2 - 1.0)[..., None], [1.0], 0.0)
     br = continue_equilibria(prob, ContinuationSettings(ds=0.1, ds_max=0.2, max_points=500))
