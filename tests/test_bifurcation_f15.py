@@ -114,3 +114,30 @@ def test_wing_rock_onset_is_supercritical_and_non_smooth(branch1, first_orbits):
     amp = orbits.extra["state_max"][1:, 6]
     slope = np.polyfit(np.log(d), np.log(amp), 1)[0]
     assert 0.9 < slope < 1.1  # a smooth Hopf would give 0.5
+
+
+def test_interrupt_keeps_what_was_computed(eom):
+    """Ctrl-C during the study: the branch so far is kept and the study stops there."""
+    from wingrock.analysis.bifurcation import bifurcation_study
+
+    calls = []
+
+    def progress(i, p, *rest):
+        calls.append(p)
+        if len(calls) == 20:
+            raise KeyboardInterrupt
+
+    study = bifurcation_study(eom, progress=progress)
+    assert len(study.equilibria) == 1 and not study.periodic
+    assert "interrupted" in study.equilibria[0].stop_reason
+    assert len(study.equilibria[0]) >= 19
+    assert any("interrupted" in n for n in study.notes)
+
+
+def test_root_locus_interrupt_keeps_points(eom):
+    def progress(i, n):
+        if i == 5:
+            raise KeyboardInterrupt
+
+    locus = root_locus(eom, np.radians(np.arange(10.0, 20.0, 1.0)), progress=progress)
+    assert len(locus.points) == 5 and locus.failures[-1][1] == "interrupted"

@@ -106,6 +106,8 @@ def bifurcation_study(eom: EquationsOfMotion, start_deg: float = -2.0, from_deg:
     study = BifurcationStudy()
     main = symmetric_branch(eom, start_deg, from_deg, to_deg, st, progress)
     study.equilibria.append(main)
+    if _interrupted(main, study):
+        return study
     tp = trim_at_stabilator(eom, math.radians(start_deg))
     problem = control_problem(eom, tp.x, tp.u)
     if switch:
@@ -118,6 +120,8 @@ def bifurcation_study(eom: EquationsOfMotion, start_deg: float = -2.0, from_deg:
                     continue
                 br.label = f"branch 1.{k}{sense}"
                 study.equilibria.append(br)
+                if _interrupted(br, study):
+                    return study
     if periodic:
         for hopf in main.points_of("hopf"):
             q = np.asarray(hopf.data.get("eigenvector", np.zeros(N_STATES)))
@@ -137,8 +141,19 @@ def bifurcation_study(eom: EquationsOfMotion, start_deg: float = -2.0, from_deg:
                                 f"{math.degrees(hopf.parameter):.4f} deg")
                     study.periodic.append(br)
                     _record_criticality(main, hopf, br)
+                    if _interrupted(br, study):
+                        return study
                     break
     return study
+
+
+def _interrupted(branch: Branch, study: BifurcationStudy) -> bool:
+    """Ctrl-C inside a continuation ends that branch ("interrupted"); the study stops there
+    and returns everything computed so far."""
+    if "interrupted" in branch.stop_reason:
+        study.notes.append(f"interrupted during {branch.label}; later branches not computed")
+        return True
+    return False
 
 
 def criticality_from_orbits(equilibria: Branch, hopf, orbits: Branch) -> str:

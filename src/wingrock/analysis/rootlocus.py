@@ -77,21 +77,25 @@ def root_locus(eom: EquationsOfMotion, alphas_rad, tol_deg: float = 1e-6,
     """Modes along the trimmed branch at each α of `alphas_rad` (rad), crossings located.
 
     `progress`: optional callable(i, n) called after each grid point. A trim that fails is
-    recorded in `failures` with its reason and the sweep goes on.
+    recorded in `failures` with its reason and the sweep goes on. Ctrl-C ends the sweep and
+    returns the points computed so far (failure entry "interrupted").
     """
     alphas = np.asarray(alphas_rad, dtype=float)
     if alphas.ndim != 1 or len(alphas) < 1 or not np.all(np.isfinite(alphas)):
         raise ValueError(f"root_locus needs a 1-D array of finite angles, got {alphas_rad!r}")
     locus = RootLocus()
-    for i, a in enumerate(alphas):
-        try:
-            locus.points.append(modes_at_alpha(eom, float(a)))
-        except TrimError as exc:
-            locus.failures.append((float(a), str(exc)))
-        if progress:
-            progress(i + 1, len(alphas))
-    for prev, nxt in zip(locus.points, locus.points[1:]):
-        locus.crossings.extend(_crossings_between(eom, prev, nxt, math.radians(tol_deg)))
+    try:
+        for i, a in enumerate(alphas):
+            try:
+                locus.points.append(modes_at_alpha(eom, float(a)))
+            except TrimError as exc:
+                locus.failures.append((float(a), str(exc)))
+            if progress:
+                progress(i + 1, len(alphas))
+        for prev, nxt in zip(locus.points, locus.points[1:]):
+            locus.crossings.extend(_crossings_between(eom, prev, nxt, math.radians(tol_deg)))
+    except KeyboardInterrupt:
+        locus.failures.append((float("nan"), "interrupted"))
     return locus
 
 

@@ -109,8 +109,10 @@ def run(args) -> int:
                 extra = f" period {sp['period_s']:.4f} s"
             print(f"   {sp['kind']:<16} stabilator {sp['stabilator_deg']:10.5f}  alpha "
                   f"{sp['alpha_deg']:9.5f}  V {sp['V_ft_s']:8.2f}{extra}")
+    for note in study.notes:
+        print(f"note: {note}")
     print(f"wrote {out}/bifurcation.png, summary.json and one CSV+JSON per branch")
-    return 0
+    return 130 if any("interrupted" in n for n in study.notes) else 0
 
 
 def _special_summary(sp) -> dict:
