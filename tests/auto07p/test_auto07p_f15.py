@@ -125,11 +125,6 @@ def test_symmetric_branch_auto_misses_longitudinal_hopf_at_dsmax_025(sym_stab):
 
 
 @needs_wingrock
-@pytest.mark.xfail(strict=False, reason=(
-    "wingrock defect found by this oracle (engine at aacfa99): in the default (unit) norm its "
-    "branch 1 stops at the pitchfork, 'step size below ds_min at -6.493873848: correction "
-    "inconsistent with the curvature of the branch'; AUTO-07p goes through at the same step "
-    "limit. (It passes in the stabilator norm, test_wingrock_labels_all_at_dsmax_025.)"))
 def test_symmetric_branch_wingrock_vs_auto(sym_native, sym_wingrock):
     wr, r = sym_wingrock, sym_native
     kinds = [sp.kind for sp in wr.special_points if sp.kind not in ("start", "end")]
