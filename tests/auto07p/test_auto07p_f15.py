@@ -252,10 +252,6 @@ def test_wing_rock_orbits_auto(wing_rock_auto, sym_native):
 
 @needs_wingrock
 @needs_wingrock_periodic
-@pytest.mark.xfail(strict=False, reason=(
-    "wingrock's periodic engine is being changed: at aacfa99 it labels no fold of cycles on "
-    "the wing-rock branch (NTST 20, steps 0.5 deg) where AUTO's stabilator turns twice; an "
-    "earlier working tree labelled both (-20.1148, -19.8168) and passed this test"))
 def test_wing_rock_orbits_wingrock_vs_auto(f15, lateral_hopf_wingrock, wing_rock_auto):
     pb, _ = f15
     po = wing_rock_auto
@@ -278,15 +274,18 @@ def test_wing_rock_orbits_wingrock_vs_auto(f15, lateral_hopf_wingrock, wing_rock
     # AUTO's labelled first fold, located by both
     lp = po.labels("LP")[0]
     assert min(abs(np.array(w_folds) - lp.p)) < FOLD_CYCLE_TOL
-    # period against stabilator on the stable part before the first fold
+    # period against stabilator on the stable part before the first fold: AUTO's points are
+    # the denser, so AUTO's period is interpolated at wingrock's parameters (interpolating the
+    # sparser branch would flatten the steep rise of the period toward the fold)
     k = np.arange(len(po.p))
-    sel = (k >= 1) & (k < lp.point_number - 1) & (po.p > lp.p + 0.02)
+    sel = (k >= 1) & (k < lp.point_number - 1)
     first_fold = min(W.specials(wr, "LP"), key=lambda sp: sp.index)
     wsel = (np.arange(len(T)) <= first_fold.index) & (wr.parameter > lp.p + 0.02)
-    order = np.argsort(wr.parameter[wsel])
-    Tw = np.interp(po.p[sel], wr.parameter[wsel][order], T[wsel][order])
-    assert sel.sum() >= 5
-    assert np.max(np.abs(Tw - po.period[sel]) / po.period[sel]) < 0.01
+    wsel &= wr.parameter < po.p[sel].max()
+    order = np.argsort(po.p[sel])
+    Ta = np.interp(wr.parameter[wsel], po.p[sel][order], po.period[sel][order])
+    assert wsel.sum() >= 3
+    assert np.max(np.abs(T[wsel] - Ta) / Ta) < 0.01
 
 
 @needs_wingrock
