@@ -552,24 +552,6 @@ def model_onset(aircraft, alpha_bracket, predictor: str = "x_phi", form: str = "
 
 
 # ----------------------------------------------------------------------------- full-model Hopf
-@dataclass(frozen=True)
-class HopfPoint:
-    """Where the full 8-state model's Dutch-roll pair crosses the imaginary axis (rad, ft/s,
-    rad/s)."""
-
-    alpha: float
-    stabilator: float
-    theta: float
-    V: float
-    omega: float
-
-    def as_dict(self) -> dict:
-        return {"alpha_deg": math.degrees(self.alpha),
-                "stabilator_deg": math.degrees(self.stabilator),
-                "theta_deg": math.degrees(self.theta), "V_ft_s": self.V,
-                "omega_rad_s": self.omega}
-
-
 def dutch_roll_eigenvalue(eom, alpha: float, feedback: FeedbackGains | None = None):
     """(Dutch-roll eigenvalue, TrimPoint) of the full 8-state Jacobian at the trim at α (rad).
 
@@ -599,7 +581,7 @@ def dutch_roll_eigenvalue(eom, alpha: float, feedback: FeedbackGains | None = No
 
 def full_model_hopf(aircraft, alpha_range=(math.radians(15.0), math.radians(30.0)),
                     step=math.radians(0.5), tol=1e-11,
-                    feedback: FeedbackGains | None = None) -> HopfPoint | None:
+                    feedback: FeedbackGains | None = None) -> Onset | None:
     """First α (rad) where the full model's Dutch-roll real part turns positive, by a scan of
     trim_at_alpha in `step` then bisection to `tol` — independent of any continuation code.
     α where no wings-level trim exists are skipped; None if no crossing in the range."""
@@ -627,7 +609,8 @@ def full_model_hopf(aircraft, alpha_range=(math.radians(15.0), math.radians(30.0
                     hi = mid
             a_h = 0.5 * (lo + hi)
             lam, tp = dutch_roll_eigenvalue(eom, a_h, feedback)
-            return HopfPoint(a_h, tp.stabilator, tp.theta, tp.V, abs(lam.imag))
+            return Onset("full_model_hopf", a_h, tp.stabilator, tp.theta, tp.V,
+                         abs(lam.imag))
         if np.isfinite(lam.real):
             prev = (float(a), lam.real)
     return None

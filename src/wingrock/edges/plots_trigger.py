@@ -29,7 +29,7 @@ def plot_prediction(predictions: dict, path: Path, full_model=None, hopf=None,
         (1/s) so that the zero crossings stay visible across decades;
     (b) the lateral Hurwitz criterion X_lat = −Δ3 of the same predictions, as sign·|X_lat|^(1/6);
     (c) the full 8-state model's Dutch-roll real part (1/s), `full_model` = (α rad, Re λ),
-        with its Hopf point `hopf` (HopfPoint) marked.
+        with its Hopf point `hopf` (an Onset of the full model) marked.
     Onsets are marked with a vertical line and their α; the paper's values are shown grey."""
     n_panels = 3 if full_model is not None else 2
     fig, axes = plt.subplots(n_panels, 1, figsize=(8.5, 3.2 * n_panels + 0.6), sharex=True)
