@@ -19,7 +19,6 @@ bound for AUTO-07p with a compiled model.
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import sys
 import time

@@ -38,7 +38,7 @@ class TimedEOM(eom_module.EquationsOfMotion):
 def main():
     eom = TimedEOM(f15())
     t0 = time.perf_counter()
-    study = bif.bifurcation_study(eom, periodic=False)
+    bif.bifurcation_study(eom, periodic=False)
     t_eq = time.perf_counter() - t0
     calls_eq, model_eq = TimedEOM.calls, TimedEOM.seconds
     t0 = time.perf_counter()

@@ -17,6 +17,7 @@ import numpy as np
 
 from wingrock.aircraft import f15
 from wingrock.aircraft.aircraft_file import export_tables
+from wingrock.analysis import feedback as fb
 from wingrock.analysis import trigger as tg
 
 
@@ -40,7 +41,7 @@ def main():
     best, median = best_of(lambda: tg.predict_onset(tables, par, alpha))
     best_grid, _ = best_of(lambda: tg.predict_onset(tables, par, alpha, refine=False))
     best_fb, _ = best_of(lambda: tg.predict_onset(tables, par, alpha,
-                                                  feedback=tg.PAPER_FEEDBACK["p+beta"]))
+                                                  feedback=fb.PAPER_FEEDBACK["p+beta"]))
     print(f"machine: {os.cpu_count()} cores; numpy {np.__version__}")
     print(f"tables: {len(tables.names)} tables, {len(tables.alpha_rad)} x "
           f"{len(tables.stabilator_rad)} breakpoints (built once in {t_tables * 1e3:.0f} ms)")

@@ -19,7 +19,7 @@ from wingrock.analysis.small_perturbation import (Trim, exact_lateral_matrix, ex
                                                   lateral_block, paper_model,
                                                   small_perturbation_model)
 from wingrock.dynamics.linearise import linearise
-from wingrock.dynamics.states import ALPHA, BETA, PHI, P, Q, R, THETA, V
+from wingrock.dynamics.states import ALPHA, BETA, PHI, P, Q, R, V
 from wingrock.dynamics.trim import trim_at_alpha
 
 ALPHAS_DEG = (12.0, 20.82, 26.0)

@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from wingrock.analysis.feedback import ClosedLoop
+from wingrock.analysis.feedback import ClosedLoop, FeedbackGains, GainError
 from wingrock.analysis.rootlocus import root_locus
-from wingrock.analysis.trigger import FeedbackGains, full_model_hopf
+from wingrock.analysis.trigger import full_model_hopf
 from wingrock.dynamics.linearise import linearise
 from wingrock.dynamics.trim import trim_at_alpha
 
@@ -40,3 +40,7 @@ def test_closed_loop_root_locus_crossing_matches_trigger_module(eom, aircraft):
 def test_bad_gains_are_refused(eom):
     with pytest.raises(TypeError, match="FeedbackGains"):
         ClosedLoop(eom, (50, 20))
+    with pytest.raises(GainError, match="kp_deg=inf"):
+        FeedbackGains(float("inf"), 0.0)
+    with pytest.raises(GainError, match="kp_units='deg_s'"):
+        FeedbackGains(50.0, 0.0, "deg_s")

@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 
 from wingrock.aircraft.aircraft_file import export_tables
+from wingrock.analysis import feedback as fb
 from wingrock.analysis import trigger as tg
 from wingrock.analysis.derivatives import trim_derivatives
-from wingrock.analysis.small_perturbation import Trim
 from wingrock.dynamics.linearise import linearise
-from wingrock.dynamics.states import BETA, P, PHI, R
+from wingrock.dynamics.states import BETA, P, PHI
 from wingrock.dynamics.trim import trim_at_alpha
 from wingrock.edges.cli import main
 
@@ -156,7 +156,7 @@ def test_eq_9_6_is_the_force_balance(tables, aircraft):
 def test_closed_loop_lateral_criterion_matches_closed_loop_hopf(tables, aircraft):
     """Feedback folded into the derivatives (eqs 11.2, 11.4 for CY, Cl, Cn) = the full model's
     closed loop A − B·K, located by bisection: the same onset."""
-    gains = tg.PAPER_FEEDBACK["p+beta"]
+    gains = fb.PAPER_FEEDBACK["p+beta"]
     pred = tg.predict_onset(tables, aircraft.parameters, GRID, feedback=gains)
     h = tg.full_model_hopf(aircraft, feedback=gains)
     assert math.degrees(pred.onsets["lateral"].alpha - h.alpha) == pytest.approx(0, abs=1e-4)
@@ -206,7 +206,6 @@ def test_critical_derivatives_of_the_two_predictors(tables, aircraft):
     (lambda t, p: tg.predict_onset(t, p, np.radians([10.0, 45.0])), "45 deg is outside"),
     (lambda t, p: tg.predict_onset(t, p, GRID, form="garbled"), "form='garbled'"),
     (lambda t, p: tg.predict_onset(t, p, np.radians([20.0, 10.0])), "increase strictly"),
-    (lambda t, p: tg.FeedbackGains(float("inf"), 0.0), "kp_deg=inf"),
 ])
 def test_clear_errors(tables, aircraft, call, match):
     with pytest.raises(tg.PredictionError, match=match):

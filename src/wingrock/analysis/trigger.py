@@ -65,6 +65,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
+from .feedback import ClosedLoop, FeedbackGains
 from .small_perturbation import Trim, exact_lateral_matrix
 
 FORMS = ("simplified", "full", "exact")
@@ -73,60 +74,6 @@ PREDICTORS = ("x_phi", "lateral")
 
 class PredictionError(ValueError):
     """Bad input for the prediction procedure (names the value and what is expected)."""
-
-
-# ----------------------------------------------------------------------------- feedback
-@dataclass(frozen=True)
-class FeedbackGains:
-    """δa = −Kp·p − Kβ·β (paper eqs 11.1, 11.3), aileron in degrees.
-
-    kp_deg: the roll-rate gain, degrees of aileron per unit of p b/2V (kp_units="p_hat", the
-        default, the convention of docs/trigger.md) or per rad/s of p (kp_units="rad_s");
-    kbeta_deg_per_rad: degrees of aileron per radian of sideslip.
-    The paper's values: Kp = 50, Kβ = 20.
-    """
-
-    kp_deg: float = 0.0
-    kbeta_deg_per_rad: float = 0.0
-    kp_units: str = "p_hat"
-
-    def __post_init__(self):
-        for name in ("kp_deg", "kbeta_deg_per_rad"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise PredictionError(f"feedback gain {name}={v!r}: expected a finite number")
-        if self.kp_units not in KP_UNITS:
-            raise PredictionError(f"kp_units={self.kp_units!r}: expected one of {KP_UNITS}")
-
-    def kp_rad_per_phat(self, V, b_ft):
-        """Radians of aileron per unit p b/2V at airspeed V (ft/s), span b (ft)."""
-        k = math.radians(self.kp_deg)
-        return k if self.kp_units == "p_hat" else k * 2.0 * np.asarray(V) / b_ft
-
-    @property
-    def kbeta_rad(self) -> float:
-        """rad of aileron per rad of sideslip."""
-        return math.radians(self.kbeta_deg_per_rad)
-
-    @property
-    def active(self) -> bool:
-        return self.kp_deg != 0.0 or self.kbeta_deg_per_rad != 0.0
-
-    def label(self) -> str:
-        if not self.active:
-            return "open loop"
-        parts = []
-        if self.kp_deg:
-            unit = "" if self.kp_units == "p_hat" else " (per rad/s)"
-            parts.append(f"Kp={self.kp_deg:g}{unit}")
-        if self.kbeta_deg_per_rad:
-            parts.append(f"Kβ={self.kbeta_deg_per_rad:g}")
-        return ", ".join(parts)
-
-
-KP_UNITS = ("p_hat", "rad_s")
-PAPER_FEEDBACK = {"p": FeedbackGains(50.0, 0.0), "beta": FeedbackGains(0.0, 20.0),
-                  "p+beta": FeedbackGains(50.0, 20.0)}
 
 
 class _Derivs(dict):
@@ -564,13 +511,8 @@ def dutch_roll_eigenvalue(eom, alpha: float, feedback: FeedbackGains | None = No
     with warnings.catch_warnings():  # trim's message on untrimmable α computes NaN ranges
         warnings.simplefilter("ignore", RuntimeWarning)
         tp = trim_at_alpha(eom, alpha)
-    lm = linearise(eom, tp.x, tp.u)
-    A = lm.A
-    if feedback is not None and feedback.active:
-        K = np.zeros(8)
-        K[3] = feedback.kp_rad_per_phat(tp.V, eom.par.b_ft) * eom.par.b_ft / (2 * tp.V)
-        K[1] = feedback.kbeta_rad
-        A = A - np.outer(lm.B[:, 1], K)
+    model = ClosedLoop(eom, feedback) if feedback is not None and feedback.active else eom
+    A = linearise(model, tp.x, tp.u).A
     ms = modes(A, tp.V)
     osc = [m for m in ms if m.name in (DUTCH_ROLL, ROLL_SPIRAL) and m.oscillatory]
     if not osc:

@@ -94,8 +94,7 @@ def model_from_args(args):
 
     eom = EquationsOfMotion(f15())
     if getattr(args, "kp", 0.0) or getattr(args, "kbeta", 0.0):
-        from ..analysis.feedback import ClosedLoop
-        from ..analysis.trigger import FeedbackGains
+        from ..analysis.feedback import ClosedLoop, FeedbackGains
 
         return ClosedLoop(eom, FeedbackGains(args.kp, args.kbeta, args.kp_units))
     return eom

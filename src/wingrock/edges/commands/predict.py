@@ -16,6 +16,7 @@ import numpy as np
 
 from ...aircraft import f15
 from ...aircraft.aircraft_file import AircraftFileError, export_tables, read_aircraft_file
+from ...analysis import feedback as fb
 from ...analysis import trigger as tg
 from ..cli import InputError
 from ..options import add_output_options, finite_float, float_list, write_csv, write_json
@@ -46,7 +47,7 @@ def register(sub):
     p.add_argument("--kbeta", type=finite_float, default=None, metavar="DEG_PER_RAD",
                    help="sideslip-to-aileron gain, deg of aileron per rad of sideslip "
                         "(paper: 20)")
-    p.add_argument("--kp-units", choices=tg.KP_UNITS, default="p_hat",
+    p.add_argument("--kp-units", choices=fb.KP_UNITS, default="p_hat",
                    help="units of --kp: per unit p*b/2V (default) or per rad/s")
     p.add_argument("--figure6", action="store_true",
                    help="add the paper's feedback curves Kp=50, Kbeta=20 and both (Figure 6)")
@@ -92,15 +93,15 @@ def run(args) -> int:
     try:
         gains = None
         if args.kp is not None or args.kbeta is not None:
-            gains = tg.FeedbackGains(args.kp or 0.0, args.kbeta or 0.0, args.kp_units)
+            gains = fb.FeedbackGains(args.kp or 0.0, args.kbeta or 0.0, args.kp_units)
         variants = {"open loop": None}
         if gains is not None:
             variants["user"] = gains
         if args.figure6:
-            variants.update(tg.PAPER_FEEDBACK)
+            variants.update(fb.PAPER_FEEDBACK)
         preds = {label: tg.predict_onset(tables, par, alpha, args.form, fb)
                  for label, fb in variants.items()}
-    except tg.PredictionError as exc:
+    except (tg.PredictionError, fb.GainError) as exc:
         raise InputError(str(exc)) from None
     base = preds["open loop"]
     hopf, full_curve = None, None
