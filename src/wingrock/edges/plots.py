@@ -125,7 +125,8 @@ def plot_bifurcation_diagram(study, path: Path, state: int = 0,
     for k, br in enumerate(study.equilibria):
         x = np.degrees(br.parameter)
         y = np.degrees(br.states[:, state])
-        _plot_stability(ax, x, y, br.stable, colours[k % len(colours)], br.label)
+        label = br.label + (" (mirror image: same α, overlaps)" if br.label.endswith("-") else "")
+        _plot_stability(ax, x, y, br.stable, colours[k % len(colours)], label)
         for sp in br.special_points:
             if sp.kind in SPECIAL_MARKERS:
                 m, name = SPECIAL_MARKERS[sp.kind]

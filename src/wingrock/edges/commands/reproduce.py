@@ -3,7 +3,7 @@
 Runs the other commands in turn (each writes its own CSV/JSON beside its figures):
 Table 1 and 2 (trim, modes), Figure 4 (root locus), Figure 5 (eigenvector), Figure 2
 (bifurcation diagram with the wing-rock orbits), Figure 6 with the critical derivatives
-(prediction). A step that fails is reported and the others still run.
+(prediction), Figures 7–9 (root loci with feedback to the aileron). A step that fails is reported and the others still run.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from pathlib import Path
 def register(sub):
     p = sub.add_parser("reproduce", help="all of the paper's tables and figures (main job)",
                        description="Reproduce Liebst (1998) on the built-in F-15: Tables 1-2, "
-                       "Figures 2, 4, 5, 6 and the critical derivatives, into one folder.")
+                       "Figures 2, 4-9 and the critical derivatives, into one folder.")
     p.add_argument("--out", type=Path, default=Path("out"), metavar="DIR",
                    help="output folder (default ./out)")
     p.add_argument("--quick", action="store_true",
@@ -42,6 +42,16 @@ def steps(out: Path, quick: bool) -> list[tuple[str, list[str]]]:
          + (["--periodic", "none"] if quick else [])),
         ("Figure 6 and critical derivatives: onset prediction",
          ["predict", "--full-model", "--figure6", "--sensitivity", "--out", str(out / "predict")]),
+        ("Figure 7: root locus with roll-rate feedback Kp = 50",
+         ["rootlocus", "--kp", "50", "--out", str(out / "figure7_kp")]),
+        ("Figure 8: root locus with sideslip feedback Kbeta = 20",
+         ["rootlocus", "--kbeta", "20", "--out", str(out / "figure8_kbeta")]),
+        ("Figure 9: root locus with both (Kp per unit p b/2V)",
+         ["rootlocus", "--kp", "50", "--kbeta", "20", "--out", str(out / "figure9_kp_kbeta")]),
+        ("Figure 9, Kp read per rad/s (docs/trigger.md: the reading that gives the paper's "
+         "roll-spiral wing rock)",
+         ["rootlocus", "--kp", "50", "--kbeta", "20", "--kp-units", "rad_s",
+          "--out", str(out / "figure9_kp_rad_s_kbeta")]),
     ]
 
 
