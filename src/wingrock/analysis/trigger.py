@@ -65,6 +65,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
+from ..dynamics.trim import wings_level_balance
+from ..numerics import sign_changes
 from .feedback import ClosedLoop, FeedbackGains
 from .small_perturbation import Trim, exact_lateral_matrix
 
@@ -205,23 +207,9 @@ class TrimLine:
     derivatives: dict
 
 
-def _force_balance(cx, cz, par):
-    """q̄S (lbf), θ (rad) from q̄S·CX + T = W sinθ, q̄S·CZ = −W cosθ (closed form; complex ok)."""
-    W, T = par.weight_lbf, par.thrust_lbf
-    a = cx * cx + cz * cz
-    b = 2.0 * cx * T
-    c = T * T - W * W
-    qs = (-b + np.sqrt(b * b - 4.0 * a * c)) / (2.0 * a)
-    theta = np.arctan2(np.real(qs * cx + T), np.real(-qs * cz))
-    if np.iscomplexobj(qs) or np.iscomplexobj(cx):
-        # complex-safe θ: atan of the ratio (CZ < 0 at any trim, so no quadrant change)
-        theta = np.arctan((qs * cx + T) / (-qs * cz))
-    return qs, theta
-
-
 def _cm_residual(tables, par, alpha, stab):
     v = tables.evaluate_longitudinal(alpha, stab)
-    qs, _ = _force_balance(v[..., 0], v[..., 1], par)
+    qs, _ = wings_level_balance(v[..., 0], v[..., 1], par)
     return v[..., 2] + par.thrust_lbf * par.thrust_arm_ft / (qs * par.cbar_ft)
 
 
@@ -268,7 +256,7 @@ def trim_line(tables, par, alpha, stabilator_guess=None) -> TrimLine:
     v = tables.evaluate_array(alpha, np.where(ok, stab, lo_all))
     names = tables.names
     d = _Derivs({n: np.where(ok, v[:, i], np.nan) for i, n in enumerate(names)}, len(alpha))
-    qs, theta = _force_balance(d["CX"], d["CZ"], par)
+    qs, theta = wings_level_balance(d["CX"], d["CZ"], par)
     qbar = qs / par.S_ft2
     V = np.sqrt(2.0 * qbar / par.rho_slug_ft3)
     return TrimLine(alpha=alpha, stabilator=stab, theta=theta, V=V, qbar=qbar, derivatives=d)
@@ -390,7 +378,7 @@ def predict_onset(tables, par, alpha, form: str = "simplified",
     # brackets of every sign change of both criteria, refined together
     brackets = []  # (predictor, i)
     for predictor, (key, _) in _CRITERION_KEYS.items():
-        brackets += [(predictor, i) for i in _sign_changes(crit[key])]
+        brackets += [(predictor, i) for i in sign_changes(crit[key])]
 
     def evaluate(a):
         ln = trim_line(tables, par, a, np.interp(a, alpha[stab_ok], line.stabilator[stab_ok]))
@@ -423,13 +411,6 @@ def predict_onset(tables, par, alpha, form: str = "simplified",
 
 def _pick(criteria, keys):
     return np.array([criteria[k][i] for i, k in enumerate(keys)])
-
-
-def _sign_changes(v) -> list[int]:
-    """Indices i where v[i], v[i+1] are finite and v changes sign between them (neg = stable)."""
-    ok = np.isfinite(v[:-1]) & np.isfinite(v[1:])
-    change = ok & (((v[:-1] < 0) & (v[1:] >= 0)) | ((v[:-1] > 0) & (v[1:] <= 0)))
-    return [int(i) for i in np.flatnonzero(change)]
 
 
 def _refine_roots(f, lo, hi, flo, fhi, xtol=1e-13, maxiter=100):

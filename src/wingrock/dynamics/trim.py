@@ -16,6 +16,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from ..numerics import sign_changes
 from .eom import EquationsOfMotion
 from .linearise import complex_step_jacobian
 from .states import ALPHA, N_STATES, THETA, V
@@ -62,11 +63,31 @@ def _check_finite(name: str, value: float) -> float:
     return value
 
 
-def _force_balance(eom: EquationsOfMotion, alpha, stab):
-    """θ and V (arrays) giving zero specific force at arrays of (α, stabilator).
+def wings_level_balance(cx, cz, par):
+    """q̄S (lbf) and θ (rad) of zero specific force in wings-level flight, closed form.
 
-    Thrust (inside CX) depends on V, so this is a fixed-point iteration in V; NaN where the
-    aircraft makes no lift (CZ >= 0), since no wings-level trim exists there.
+    cx, cz: aerodynamic body-axis coefficients, thrust excluded; thrust T along body x:
+    q̄S·CX + T = W sinθ and q̄S·CZ = −W cosθ, a quadratic in q̄S. Complex-safe. Where the
+    aircraft makes no lift (CZ >= 0) no wings-level equilibrium exists; callers mask it.
+    """
+    W, T = par.weight_lbf, par.thrust_lbf
+    a = cx * cx + cz * cz
+    b = 2.0 * cx * T
+    c = T * T - W * W
+    qs = (-b + np.sqrt(b * b - 4.0 * a * c)) / (2.0 * a)
+    if np.iscomplexobj(qs) or np.iscomplexobj(cx):
+        # complex-safe θ: atan of the ratio (CZ < 0 at any trim, so no quadrant change)
+        theta = np.arctan((qs * cx + T) / (-qs * cz))
+    else:
+        theta = np.arctan2(qs * cx + T, -qs * cz)
+    return qs, theta
+
+
+def _force_balance(eom: EquationsOfMotion, alpha, stab):
+    """Cm, θ and V (arrays) of zero specific force at arrays of (α, stabilator).
+
+    The aerodynamic coefficients may depend on V (they do not for the F-15, whose rates are
+    zero here), so V is iterated to a fixed point; NaN where the aircraft makes no lift.
     """
     par = eom.par
     alpha, stab = np.broadcast_arrays(np.asarray(alpha, float), np.asarray(stab, float))
@@ -77,12 +98,13 @@ def _force_balance(eom: EquationsOfMotion, alpha, stab):
     Vt = np.full(alpha.shape, 300.0)
     for _ in range(100):
         x[..., V_IDX] = Vt
-        c = eom.coefficients(x, u)
-        cx, cz = c[..., 0], c[..., 2]
+        c = eom.coefficients(x, u)  # thrust included in CX: take it out for the balance
+        qbar_s = par.dynamic_pressure(Vt) * par.S_ft2
+        cx, cz = c[..., 0] - par.thrust_lbf / qbar_s, c[..., 2]
         lift = cz < 0
-        theta = np.where(lift, np.arctan2(cx, -cz), np.nan)
-        qbar = par.weight_lbf / (par.S_ft2 * np.hypot(cx, cz))
-        V_new = np.where(lift, np.sqrt(2.0 * qbar / par.rho_slug_ft3), np.nan)
+        qs, theta = wings_level_balance(cx, np.where(lift, cz, -1.0), par)
+        theta = np.where(lift, theta, np.nan)
+        V_new = np.where(lift, np.sqrt(2.0 * qs / (par.S_ft2 * par.rho_slug_ft3)), np.nan)
         done = np.all(~lift | (np.abs(V_new - Vt) < 1e-12 * V_new))
         Vt = np.where(lift, V_new, 300.0)
         if done:
@@ -90,14 +112,6 @@ def _force_balance(eom: EquationsOfMotion, alpha, stab):
     x[..., V_IDX], x[..., THETA] = Vt, theta
     cm = np.where(lift, eom.coefficients(x, u)[..., 4], np.nan)
     return cm, theta, np.where(lift, Vt, np.nan)
-
-
-def _sign_changes(values: np.ndarray) -> list[int]:
-    """Indices i where values[i] and values[i+1] are finite and of opposite sign (or zero)."""
-    v = values
-    ok = np.isfinite(v[:-1]) & np.isfinite(v[1:])
-    change = ok & ((v[:-1] * v[1:] < 0) | (v[1:] == 0))
-    return list(np.flatnonzero(change))
 
 
 def _start_state(alpha, theta, Vt):
@@ -154,7 +168,7 @@ def trim_at_alpha(eom: EquationsOfMotion, alpha: float,
     lo, hi = stabilator_bracket or eom.aircraft.aero.control_range_rad
     grid = np.linspace(lo, hi, 61)
     cm, theta, Vt = _force_balance(eom, alpha, grid)
-    roots = _sign_changes(cm)
+    roots = sign_changes(cm)
     if not roots:
         raise TrimError(
             f"no stabilator in [{math.degrees(lo):.1f}, {math.degrees(hi):.1f}] deg trims "
@@ -187,7 +201,7 @@ def trim_at_stabilator(eom: EquationsOfMotion, stabilator: float,
     alphas = np.linspace(lo, hi, 377)
     cm, theta, Vt = _force_balance(eom, alphas, stabilator)
     solutions = []
-    for i in _sign_changes(cm):
+    for i in sign_changes(cm):
         w = cm[i] / (cm[i] - cm[i + 1]) if cm[i] != cm[i + 1] else 0.0
         x = _start_state(alphas[i] + w * (alphas[i + 1] - alphas[i]),
                          theta[i] + w * (theta[i + 1] - theta[i]), Vt[i] + w * (Vt[i + 1] - Vt[i]))
