@@ -52,7 +52,7 @@ def test_rootlocus_outputs(tmp_path):
                  "--out", str(tmp_path)]) == 0
     data = json.loads((tmp_path / "rootlocus.json").read_text())
     dr = [c for c in data["crossings"] if c["mode"] == "Dutch roll"]
-    assert len(dr) == 1 and abs(dr[0]["alpha_deg"] - 20.821) < 0.001
+    assert len(dr) == 1 and round(dr[0]["alpha_deg"], 2) == 20.82  # independent: 20.82°
     assert (tmp_path / "rootlocus.png").exists()
 
 
@@ -63,7 +63,8 @@ def test_bifurcate_writes_branches_without_orbits(tmp_path):
     assert labels == ["branch 1", "branch 1.1+", "branch 1.1-"]
     kinds = [sp["kind"] for sp in summary["branches"][0]["special_points"]]
     assert sorted(kinds) == ["bp", "hopf", "hopf", "hopf"]
-    assert (tmp_path / "branch_1.csv").read_text().startswith("stabilator_deg,alpha_deg,beta_deg,V_ft_s,p_deg_s")
+    header = (tmp_path / "branch_1.csv").read_text().splitlines()[0]
+    assert header.startswith("stabilator_deg,alpha_deg,beta_deg,V_ft_s,p_deg_s")
     assert (tmp_path / "bifurcation.png").exists()
 
 
@@ -79,3 +80,18 @@ def test_closed_loop_root_locus_names_the_roll_spiral_oscillation(tmp_path):
     data = json.loads((tmp_path / "rootlocus.json").read_text())
     (c,) = [c for c in data["crossings"] if c["direction"] == "destabilising"]
     assert c["mode"] == "roll-spiral oscillation" and c["frequency_rad_s"] < 0.6
+
+
+def test_branch_files_are_in_degrees(tmp_path):
+    """Orbit max/min/mean and special-point data in deg; stop reasons quote degrees."""
+    assert main(["bifurcate", "--periodic", "none", "--out", str(tmp_path)]) == 0
+    data = json.loads((tmp_path / "branch_1.json").read_text())
+    assert "-30 deg" in data["stop_reason"] and "0.52" not in data["stop_reason"]
+    (bp,) = [sp for sp in data["special_points"] if sp["kind"] == "bp"]
+    assert round(bp["parameter"], 4) == -6.4939 and round(bp["state"][0], 4) == 10.5866
+
+
+def test_unwritable_output_is_one_line(capsys):
+    assert main(["trim", "--alpha", "21.5", "--json", "/proc/no/such/file.json"]) == 2
+    err = capsys.readouterr().err
+    assert "cannot write" in err and "Traceback" not in err

@@ -9,13 +9,19 @@ from wingrock.analysis.modes import mode_named, modes
 from wingrock.dynamics.linearise import linearise
 from wingrock.dynamics.trim import trim_at_alpha
 
-# Independent implementation of the printed data (issue #2), 1/s
+# Independent implementation of the printed data (issue #2), 1/s, as printed there:
+# (real, imaginary) strings, so each part is checked to half a unit of its last digit
 INDEPENDENT = {
-    10.0: {"short period": -0.474 + 1.542j, "phugoid": -0.0048 + 0.109j,
-           "Dutch roll": -0.293 + 4.68j, "roll": -0.820, "spiral": 0.0067},
-    21.5: {"short period": -0.418 + 1.267j, "phugoid": -0.039 + 0.153j,
-           "Dutch roll": 0.047 + 2.41j, "roll": -0.582, "spiral": -0.184},
+    10.0: {"short period": ("-0.474", "1.542"), "phugoid": ("-0.0048", "0.109"),
+           "Dutch roll": ("-0.293", "4.68"), "roll": ("-0.820", "0"), "spiral": ("0.0067", "0")},
+    21.5: {"short period": ("-0.418", "1.267"), "phugoid": ("-0.039", "0.153"),
+           "Dutch roll": ("0.047", "2.41"), "roll": ("-0.582", "0"), "spiral": ("-0.184", "0")},
 }
+
+
+def _half_digit(text: str) -> float:
+    decimals = len(text.split(".")[1]) if "." in text else 0
+    return 0.5 * 10.0**-decimals + 1e-12
 
 
 def trim_modes(eom, alpha_deg):
@@ -27,11 +33,13 @@ def trim_modes(eom, alpha_deg):
 def test_table2_against_independent_implementation(eom, alpha):
     found = trim_modes(eom, alpha)
     assert len(found) == 5
-    for name, want in INDEPENDENT[alpha].items():
+    for name, (re_text, im_text) in INDEPENDENT[alpha].items():
         got = mode_named(found, name).eigenvalue
-        # about 0.5 % of |λ|, or the last printed digit, whichever is larger
-        tol = max(0.005 * abs(want), 0.0006)
-        assert abs(got - want) < tol, (name, got, want)
+        assert abs(got.real - float(re_text)) <= _half_digit(re_text), (name, got, re_text)
+        if im_text == "0":
+            assert got.imag == 0.0, (name, got)
+        else:
+            assert abs(got.imag - float(im_text)) <= _half_digit(im_text), (name, got, im_text)
 
 
 def test_dutch_roll_splits_into_real_roots_above_30_deg(eom):

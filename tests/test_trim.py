@@ -53,3 +53,12 @@ def test_all_solutions_are_equilibria(eom):
     assert len(sols) >= 1
     for tp in sols:
         assert np.max(np.abs(eom(tp.x, tp.u))) < 1e-10
+
+
+def test_trim_stays_inside_the_requested_stabilator_range(eom):
+    """α 29.9° needs about −29.0° of stabilator: a bracket ending at −28.9° must refuse it,
+    whatever the Newton polish converges to."""
+    tp = trim_at_alpha(eom, math.radians(29.9))
+    assert -30.0 < math.degrees(tp.stabilator) < -28.0
+    with pytest.raises(TrimError):
+        trim_at_alpha(eom, math.radians(29.9), (math.radians(-28.9), math.radians(30.0)))

@@ -45,15 +45,6 @@ class RootLocus:
     crossings: list[Crossing] = field(default_factory=list)
     failures: list[tuple[float, str]] = field(default_factory=list)  # (alpha rad, reason)
 
-    def rows(self) -> list[dict]:
-        out = []
-        for pt in self.points:
-            for m in pt.modes:
-                out.append({"alpha_deg": math.degrees(pt.alpha),
-                            "stabilator_deg": math.degrees(pt.trim.stabilator),
-                            "V_ft_s": pt.trim.V, "extrapolated": pt.extrapolated, **m.as_dict()})
-        return out
-
 
 def _trim(eom: EquationsOfMotion, alpha: float) -> tuple[TrimPoint, bool]:
     lo, hi = eom.aircraft.aero.control_range_rad

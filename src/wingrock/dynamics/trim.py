@@ -180,7 +180,12 @@ def trim_at_alpha(eom: EquationsOfMotion, alpha: float,
     x = _start_state(alpha, theta[i] + w * (theta[i + 1] - theta[i]),
                      Vt[i] + w * (Vt[i + 1] - Vt[i]))
     x, u, res = _polish(eom, x, np.array([stab, 0.0, 0.0, 0.0]), free_control=True)
-    return _checked(eom, TrimPoint(x=x, u=u, residual=res))
+    tp = _checked(eom, TrimPoint(x=x, u=u, residual=res))
+    if not lo <= tp.stabilator <= hi:
+        raise TrimError(f"the trim at alpha={math.degrees(alpha):.4g} deg needs stabilator "
+                        f"{math.degrees(tp.stabilator):.4g} deg, outside "
+                        f"[{math.degrees(lo):.1f}, {math.degrees(hi):.1f}] deg")
+    return tp
 
 
 def trim_at_stabilator(eom: EquationsOfMotion, stabilator: float,

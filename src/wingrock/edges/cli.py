@@ -60,6 +60,10 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"wingrock {args.command}: interrupted", file=sys.stderr)
         return 130
+    except OSError as exc:  # an output path that cannot be written
+        print(f"wingrock {args.command}: error: cannot write {exc.filename}: {exc.strerror}",
+              file=sys.stderr)
+        return EXIT_BAD_INPUT
 
 
 if __name__ == "__main__":

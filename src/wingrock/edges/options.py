@@ -30,7 +30,10 @@ def float_list(text: str) -> list[float]:
         if n < 1 or n > 100000:
             raise argparse.ArgumentTypeError(f"{text!r}: gives {n} values (allowed 1 to 100000)")
         return [start + i * step for i in range(n)]
-    return [finite_float(t) for t in text.split(",") if t.strip()]
+    values = [finite_float(t) for t in text.split(",") if t.strip()]
+    if not values:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected at least one number")
+    return values
 
 
 def add_output_options(parser: argparse.ArgumentParser, figures: bool = False) -> None:
@@ -76,12 +79,13 @@ def _default(obj):
     raise TypeError(f"cannot write {type(obj).__name__} as JSON")
 
 
-def add_feedback_options(parser: argparse.ArgumentParser) -> None:
-    """--kp/--kbeta/--kp-units: analyse the closed loop δa = −Kp·p − Kβ·β (paper §11)."""
+def add_feedback_options(parser: argparse.ArgumentParser, default: float | None = 0.0) -> None:
+    """--kp/--kbeta/--kp-units: analyse the closed loop δa = −Kp·p − Kβ·β (paper §11).
+    `default` None lets a command tell "not given" from zero."""
     g = parser.add_argument_group("feedback to the aileron (paper §11)")
-    g.add_argument("--kp", type=finite_float, default=0.0, metavar="DEG",
+    g.add_argument("--kp", type=finite_float, default=default, metavar="DEG",
                    help="roll-rate gain, deg of aileron per unit p*b/2V (paper: 50)")
-    g.add_argument("--kbeta", type=finite_float, default=0.0, metavar="DEG_PER_RAD",
+    g.add_argument("--kbeta", type=finite_float, default=default, metavar="DEG_PER_RAD",
                    help="sideslip gain, deg of aileron per rad of sideslip (paper: 20)")
     g.add_argument("--kp-units", choices=("p_hat", "rad_s"), default="p_hat",
                    help="units of --kp: per unit p*b/2V (default) or per rad/s")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from dataclasses import replace
 from pathlib import Path
 
@@ -40,22 +41,36 @@ def register(sub):
     return p
 
 
+STATE_VALUED = ("state_max", "state_min", "profiles", "profile", "mean")
+_PARAMETER_VALUE = re.compile(r"\b(p_min|p_max|stabilator|p)\s*=\s*(-?\d+(?:\.\d*)?(?:e[-+]?\d+)?)")
+
+
+def _stop_reason_in_degrees(text: str) -> str:
+    """The engine quotes the parameter in rad ("p_min = -0.5235987756"): say it in degrees."""
+    return _PARAMETER_VALUE.sub(lambda m: f"{m.group(1)} = {math.degrees(float(m.group(2))):.6g} deg",
+                                text)
+
+
+def _state_valued_in_edge_units(d: dict) -> dict:
+    return {k: state_to_edge_units(v) if k in STATE_VALUED else v for k, v in d.items()}
+
+
 def branch_in_edge_units(br: Branch) -> Branch:
     """A copy of a branch for files: angles in deg, rates in deg/s, V in ft/s, names with units.
 
-    Eigenvalues and Floquet multipliers, periods (s) and the scalar orbit amplitude (a norm in
-    internal units, kept for reference) are unchanged.
+    State-valued columns and special-point data (orbit max/min/mean/profiles) are converted;
+    eigenvalues and Floquet multipliers, periods (s), the scalar orbit amplitude (a norm in
+    internal units) and the vectors of special points (tangents, eigenvectors, null vectors:
+    directions in internal units) are not.
     """
     names = tuple(f"{n}_{u.replace('/', '_')}" for n, u in zip(STATE_NAMES, STATE_UNITS_EDGE))
-    extra = dict(br.extra)
-    for key in ("state_max", "state_min", "profiles"):
-        if key in extra:
-            extra[key] = state_to_edge_units(extra[key])
     sps = [SpecialPoint(sp.kind, sp.index, state_to_edge_units(sp.state),
-                        math.degrees(sp.parameter), sp.data) for sp in br.special_points]
+                        math.degrees(sp.parameter), _state_valued_in_edge_units(sp.data))
+           for sp in br.special_points]
     return replace(br, state_names=names, parameter_name=f"{br.parameter_name}_deg",
                    states=state_to_edge_units(br.states), parameter=np.degrees(br.parameter),
-                   special_points=sps, extra=extra)
+                   special_points=sps, extra=_state_valued_in_edge_units(br.extra),
+                   stop_reason=_stop_reason_in_degrees(br.stop_reason))
 
 
 def _slug(label: str) -> str:
@@ -86,7 +101,10 @@ def run(args) -> int:
         bar.close()
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
-    summary = {"aircraft": "F-15", "units": "angles in deg, V in ft/s, omega in rad/s",
+    summary = {"aircraft": "F-15",
+               "units": "angles in deg, rates in deg/s, V in ft/s, omega in rad/s, period in s; "
+                        "vectors of special points (tangent, eigenvector, null vectors) are "
+                        "directions in internal units (rad, rad/s, ft/s)",
                "branches": [], "notes": study.notes}
     for br in study.equilibria + study.periodic:
         stem = _slug(br.label)
@@ -94,7 +112,7 @@ def run(args) -> int:
         edge.write_csv(out / f"{stem}.csv")
         edge.write_json(out / f"{stem}.json")
         summary["branches"].append({
-            "label": br.label, "kind": br.kind, "points": len(br), "stop_reason": br.stop_reason,
+            "label": br.label, "kind": br.kind, "points": len(br), "stop_reason": edge.stop_reason,
             "files": [f"{stem}.csv", f"{stem}.json"],
             "special_points": [_special_summary(sp) for sp in br.special_points]})
     (out / "summary.json").write_text(json.dumps(summary, indent=1))

@@ -91,6 +91,9 @@ def run_rootlocus(args) -> int:
     if args.step <= 0 or args.alpha_to <= args.alpha_from:
         raise InputError(f"need --from < --to and --step > 0, got {args.alpha_from}, "
                          f"{args.alpha_to}, {args.step}")
+    n = (args.alpha_to - args.alpha_from) / args.step + 1
+    if n > 10000:
+        raise InputError(f"--step {args.step} gives {n:.3g} trims (allowed up to 10000)")
     eom = model_from_args(args)
     alphas = np.arange(args.alpha_from, args.alpha_to + 1e-9, args.step)
     with tqdm(total=len(alphas), desc="root locus", unit="trim", leave=False) as bar:

@@ -19,7 +19,7 @@ from ...aircraft.aircraft_file import AircraftFileError, export_tables, read_air
 from ...analysis import feedback as fb
 from ...analysis import trigger as tg
 from ..cli import InputError
-from ..options import add_output_options, finite_float, float_list, write_csv, write_json
+from ..options import add_feedback_options, add_output_options, float_list, write_csv, write_json
 
 PAPER = {"x_phi_onset_deg": 22.0, "hopf_deg": 21.5, "hopf_V_ft_s": 275.0,
          "hopf_omega_rad_s": 1.10}
@@ -41,14 +41,7 @@ def register(sub):
     p.add_argument("--form", choices=tg.FORMS, default="simplified",
                    help="reduced-model form of X_phi: simplified (published 7.3/7.11, "
                         "default), full (A, B of eq. 5.9), exact (Jacobian sub-block)")
-    p.add_argument("--kp", type=finite_float, default=None, metavar="DEG",
-                   help="roll-rate-to-aileron gain, deg of aileron per unit p*b/2V "
-                        "(paper: 50)")
-    p.add_argument("--kbeta", type=finite_float, default=None, metavar="DEG_PER_RAD",
-                   help="sideslip-to-aileron gain, deg of aileron per rad of sideslip "
-                        "(paper: 20)")
-    p.add_argument("--kp-units", choices=fb.KP_UNITS, default="p_hat",
-                   help="units of --kp: per unit p*b/2V (default) or per rad/s")
+    add_feedback_options(p, default=None)
     p.add_argument("--figure6", action="store_true",
                    help="add the paper's feedback curves Kp=50, Kbeta=20 and both (Figure 6)")
     p.add_argument("--full-model", action="store_true",
@@ -99,16 +92,18 @@ def run(args) -> int:
             variants["user"] = gains
         if args.figure6:
             variants.update(fb.PAPER_FEEDBACK)
-        preds = {label: tg.predict_onset(tables, par, alpha, args.form, fb)
-                 for label, fb in variants.items()}
+        preds = {label: tg.predict_onset(tables, par, alpha, args.form, g)
+                 for label, g in variants.items()}
     except (tg.PredictionError, fb.GainError) as exc:
         raise InputError(str(exc)) from None
     base = preds["open loop"]
     hopf, full_curve = None, None
     if args.full_model:
         lo, hi = alpha[0], alpha[-1]
-        hopf = tg.full_model_hopf(aircraft, (lo, hi), step=min(math.radians(0.5), hi - lo))
-        full_curve = _full_model_curve(aircraft, alpha)
+        # the full model is analysed with the user's gains when given (closed loop)
+        hopf = tg.full_model_hopf(aircraft, (lo, hi), step=min(math.radians(0.5), hi - lo),
+                                  feedback=gains)
+        full_curve = _full_model_curve(aircraft, alpha, gains)
     sens = {}
     if args.sensitivity:
         for predictor in ("x_phi", "lateral"):
@@ -152,7 +147,7 @@ def run(args) -> int:
     return 0
 
 
-def _full_model_curve(aircraft, alpha):
+def _full_model_curve(aircraft, alpha, gains=None):
     from ...dynamics.eom import EquationsOfMotion
     from ...dynamics.trim import TrimError
 
@@ -161,7 +156,7 @@ def _full_model_curve(aircraft, alpha):
     a_out, re = [], []
     for a in alpha[::step]:
         try:
-            lam, _ = tg.dutch_roll_eigenvalue(eom, float(a))
+            lam, _ = tg.dutch_roll_eigenvalue(eom, float(a), gains)
         except TrimError:
             continue
         a_out.append(a)
@@ -203,9 +198,11 @@ def _fmt(o, width=9):
 
 
 def _print_summary(aircraft, args, preds, hopf, sens):
-    base = preds["open loop"]
+    # with the user's gains every row of the table (and the full model) is the closed loop
+    base = preds.get("user", preds["open loop"])
+    loop = f"closed loop {base.feedback.label()}" if "user" in preds else "open loop"
     print(f"{aircraft.name}: wing-rock onset predicted from derivative tables "
-          f"(X_phi form: {args.form})")
+          f"(X_phi form: {args.form}; {loop})")
     print(f"{'predictor':<34} {'alpha':>9} {'stab':>9} {'V':>8} {'omega':>7}")
     print(f"{'':<34} {'(deg)':>9} {'(deg)':>9} {'(ft/s)':>8} {'(rad/s)':>7}")
     names = {"x_phi": "trigger parameter X_phi (reduced)", "lateral": "lateral Hurwitz criterion"}
