@@ -141,3 +141,20 @@ def test_root_locus_interrupt_keeps_points(eom):
 
     locus = root_locus(eom, np.radians(np.arange(10.0, 20.0, 1.0)), progress=progress)
     assert len(locus.points) == 5 and locus.failures[-1][1] == "interrupted"
+
+
+@pytest.mark.parametrize("max_step_deg", [0.25, 2.0, 5.0])
+def test_no_stability_change_unlabelled_at_any_step(eom, max_step_deg):
+    """AUTO-07p at 0.25° steps misses both longitudinal Hopf points (docs/auto07p.md); wingrock
+    labels all four stability changes of branch 1 with steps up to 5° of stabilator."""
+    from wingrock.analysis.bifurcation import CONTROL_SCALE, default_settings
+
+    ds_max = math.radians(max_step_deg) / CONTROL_SCALE  # scaled arclength ≥ parameter step
+    st = default_settings(math.radians(-30.0), math.radians(-2.0), ds=min(0.01, ds_max),
+                          ds_max=ds_max)
+    br = symmetric_branch(eom, -2.0, -2.0, -30.0, settings=st)
+    found = sorted(round(math.degrees(sp.parameter), 4) for sp in br.special_points)
+    assert found == [-19.3262, -10.8778, -6.9627, -6.4939]
+    # every change of the unstable count between consecutive points carries a label
+    changes = np.flatnonzero(np.diff(br.n_unstable) != 0)
+    assert set(changes) <= {sp.index for sp in br.special_points}
