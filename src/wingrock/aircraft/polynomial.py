@@ -121,16 +121,18 @@ class FitSet:
         self.fits = list(fits)
         self.names = [f.name for f in self.fits]
         segments = [(i, seg) for i, f in enumerate(self.fits) for seg in f.segments]
-        # groups: (segment index, shift, coefficients, monomial); unshifted ones first, since
-        # they share one power table and one matrix product, shifted ones (few) use Horner
+        # groups: (segment index, shift, coefficients, monomial)
         groups = [(k, seg.shift, c, m) for k, (_, seg) in enumerate(segments)
                   for m, c in seg.groups]
+        monomials = sorted({g[3] for g in groups if g[3]})
+        mono_row = {m: r for r, m in enumerate(monomials, start=1)}
         # unshifted groups first (one power table, one matrix product), shifted ones (few) by
-        # Horner; within each, a segment's groups are contiguous so one reduceat sums them
-        groups.sort(key=lambda g: (g[1] != 0.0, g[0]))
+        # Horner; the groups with a monomial other than 1 contiguous in the middle, so that
+        # one multiply covers them and the others are not touched
+        groups.sort(key=lambda g: (g[1] != 0.0, (g[1] != 0.0) == (not g[3]),
+                                   mono_row.get(g[3], 0), g[0]))
         self._n_plain = sum(1 for g in groups if g[1] == 0.0)
         self._degree = max(len(g[2]) for g in groups)
-        monomials = sorted({g[3] for g in groups if g[3]})
         self._variables = sorted({v for m in monomials for v, _ in m})
         self._max_power = max((pw for m in monomials for _, pw in m), default=0)
         # exponents of each monomial by variable; the empty monomial (1) is row 0
@@ -138,30 +140,31 @@ class FitSet:
         for r, m in enumerate(monomials, start=1):
             for v, pw in m:
                 self._mono_exp[r, self._variables.index(v)] = pw
-        mono_row = {m: r for r, m in enumerate(monomials, start=1)}
         self._coef = np.zeros((len(groups), self._degree))
         for j, g in enumerate(groups):
             self._coef[j, : len(g[2])] = g[2]
         self._shift = np.array([g[1] for g in groups])[self._n_plain:, None]
-        self._group_mono = np.array([mono_row.get(g[3], 0) for g in groups])
-        seg_of_group = [g[0] for g in groups]
-        self._group_starts = np.array([j for j in range(len(groups))
-                                       if j == 0 or seg_of_group[j] != seg_of_group[j - 1]])
-        seg_order = [seg_of_group[j] for j in self._group_starts]  # segment of each sum row
-        # reorder the segment sums so that each fit's segments are contiguous
-        fit_of = [segments[k][0] for k in seg_order]
-        self._seg_perm = np.argsort(fit_of, kind="stable")
-        ordered = [seg_order[j] for j in self._seg_perm]
-        self._fit_starts = np.array([j for j in range(len(ordered))
-                                     if j == 0 or segments[ordered[j]][0] !=
-                                     segments[ordered[j - 1]][0]])
-        bounds = [_disjoint_bounds(segments[k][1], self.fits[segments[k][0]].segments)
-                  for k in ordered]
-        self._lo, self._hi, self._lo_inc, self._hi_inc = (np.array(b)[:, None]
-                                                         for b in zip(*bounds))
-        self._lo = self._lo.astype(float)
-        self._hi = self._hi.astype(float)
-        self._single = len(ordered) == len(self.fits)
+        group_mono = np.array([mono_row.get(g[3], 0) for g in groups])
+        with_mono = np.nonzero(group_mono)[0]
+        self._mono_lo = int(with_mono[0]) if with_mono.size else 0
+        self._mono_hi = int(with_mono[-1]) + 1 if with_mono.size else 0
+        self._group_mono = group_mono[self._mono_lo: self._mono_hi]
+        # fit sums as one 0/1 matrix product: exactly one segment of a fit is active at any
+        # alpha, the groups of the others are zeroed by the mask of their segment
+        self._fit_sum = np.zeros((len(self.fits), len(groups)))
+        for j, g in enumerate(groups):
+            self._fit_sum[segments[g[0]][0], j] = 1.0
+        self._single = all(len(f.segments) == 1 for f in self.fits)
+        # segment of each group, as closed bounds: an open bound b is the closed bound one
+        # ulp inside (a > b exactly when a >= nextafter(b, +inf) in floating point)
+        lo, hi = [], []
+        for g in groups:
+            fi, seg = segments[g[0]]
+            b_lo, b_hi, lo_inc, hi_inc = _disjoint_bounds(seg, self.fits[fi].segments)
+            lo.append(b_lo if lo_inc else np.nextafter(b_lo, np.inf))
+            hi.append(b_hi if hi_inc else np.nextafter(b_hi, -np.inf))
+        self._lo = np.array(lo, float)[:, None]
+        self._hi = np.array(hi, float)[:, None]
 
     def evaluate(self, principal: np.ndarray, alpha: np.ndarray,
                  others: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
@@ -197,14 +200,12 @@ class FitSet:
             mono = pw[self._mono_exp[:, 0], 0]
             for v in range(1, var.shape[0]):
                 mono = mono * pw[self._mono_exp[:, v], v]
-            groups *= mono[self._group_mono]
-        seg_values = np.add.reduceat(groups, self._group_starts, axis=0)[self._seg_perm]
-        if self._single:
-            return seg_values
-        a = np.ravel(np.real(alpha))[None, :]
-        inside = (np.where(self._lo_inc, a >= self._lo, a > self._lo)
-                  & np.where(self._hi_inc, a <= self._hi, a < self._hi))
-        return np.add.reduceat(inside * seg_values, self._fit_starts, axis=0)
+            g = groups[self._mono_lo: self._mono_hi]
+            g *= mono[self._group_mono]
+        if not self._single:
+            a = np.ravel(np.real(alpha))[None, :]
+            groups *= (a >= self._lo) & (a <= self._hi)
+        return np.matmul(self._fit_sum, groups)
 
 
 def _disjoint_bounds(seg: Segment, all_segments) -> tuple[float, float, bool, bool]:
