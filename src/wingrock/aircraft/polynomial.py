@@ -124,41 +124,70 @@ class FitSet:
         # groups: (segment index, shift, coefficients, monomial)
         groups = [(k, seg.shift, c, m) for k, (_, seg) in enumerate(segments)
                   for m, c in seg.groups]
-        monomials = sorted({g[3] for g in groups if g[3]})
-        mono_row = {m: r for r, m in enumerate(monomials, start=1)}
-        # unshifted groups first (one power table, one matrix product), shifted ones (few) by
-        # Horner; the groups with a monomial other than 1 contiguous in the middle, so that
-        # one multiply covers them and the others are not touched
-        groups.sort(key=lambda g: (g[1] != 0.0, (g[1] != 0.0) == (not g[3]),
-                                   mono_row.get(g[3], 0), g[0]))
-        self._n_plain = sum(1 for g in groups if g[1] == 0.0)
-        self._degree = max(len(g[2]) for g in groups)
+        # monomials with most factors first, so that factor j is needed by a leading run only
+        monomials = sorted({g[3] for g in groups if g[3]}, key=lambda m: (-len(m), m))
+        mono_row = {m: r for r, m in enumerate(monomials)}
+        masked = [len(self.fits[segments[g[0]][0]].segments) > 1 for g in groups]
+        # Row order: unshifted groups without a monomial (those of one-segment fits first),
+        # shifted ones (evaluated by Horner; few), then unshifted ones with a monomial (those of
+        # one-segment fits last), each by monomial: so the unshifted groups form two runs (one
+        # power table, one matrix product each), the groups with a monomial one run, and the
+        # groups of fits with several segments (which need the segment mask) one run.
+        def key(j):
+            k, shift, _, mono = groups[j]
+            if shift != 0.0:
+                cat = 2 + bool(mono)
+            elif not mono:
+                cat = int(masked[j])
+            else:
+                cat = 5 - int(masked[j])
+            return (cat, mono_row.get(mono, -1), k)
+        order = sorted(range(len(groups)), key=key)
+        groups = [groups[j] for j in order]
+        masked = [masked[j] for j in order]
+        is_shifted = np.array([g[1] != 0.0 for g in groups])
+        shifted_rows = np.nonzero(is_shifted)[0]
+        if shifted_rows.size:
+            self._shift_span = (int(shifted_rows[0]), int(shifted_rows[-1]) + 1)
+        else:
+            self._shift_span = (len(groups), len(groups))
+        self._plain_runs = [(a, b) for a, b in ((0, self._shift_span[0]),
+                                                (self._shift_span[1], len(groups))) if b > a]
+        self._degree = max((len(g[2]) for g in groups if g[1] == 0.0), default=1)
+        self._shift_degree = max((len(g[2]) for g in groups if g[1] != 0.0), default=1)
         self._variables = sorted({v for m in monomials for v, _ in m})
+        n_vars = len(self._variables)
         self._max_power = max((pw for m in monomials for _, pw in m), default=0)
-        # exponents of each monomial by variable; the empty monomial (1) is row 0
-        self._mono_exp = np.zeros((len(monomials) + 1, max(len(self._variables), 1)), int)
-        for r, m in enumerate(monomials, start=1):
-            for v, pw in m:
-                self._mono_exp[r, self._variables.index(v)] = pw
-        self._coef = np.zeros((len(groups), self._degree))
+        # monomial r = product over factors j of powers[factor[j][r]], flat index into the
+        # (power - 1, variable) table; _n_factor[j] monomials have a factor j
+        n_fac = max((len(m) for m in monomials), default=0)
+        self._factors = [np.array([(pw - 1) * n_vars + self._variables.index(v)
+                                   for m in monomials if len(m) > j for v, pw in [m[j]]])
+                         for j in range(n_fac)]
+        self._coef = np.zeros((len(groups), max(self._degree, self._shift_degree)))
         for j, g in enumerate(groups):
             self._coef[j, : len(g[2])] = g[2]
-        self._shift = np.array([g[1] for g in groups])[self._n_plain:, None]
-        group_mono = np.array([mono_row.get(g[3], 0) for g in groups])
-        with_mono = np.nonzero(group_mono)[0]
-        self._mono_lo = int(with_mono[0]) if with_mono.size else 0
-        self._mono_hi = int(with_mono[-1]) + 1 if with_mono.size else 0
-        self._group_mono = group_mono[self._mono_lo: self._mono_hi]
+        self._shift = np.array([g[1] for g in groups])[slice(*self._shift_span), None]
+        group_mono = np.array([mono_row.get(g[3], -1) for g in groups])
+        rows = np.nonzero(group_mono >= 0)[0]
+        self._mono_span = (int(rows[0]), int(rows[-1]) + 1) if rows.size else (0, 0)
+        gm = group_mono[self._mono_span[0]: self._mono_span[1]]
+        self._group_mono = gm
+        # runs of equal monomial within the span: (start, stop, monomial)
+        self._mono_runs = [(int(a), int(b), int(gm[a])) for a, b in
+                           zip(np.r_[0, np.nonzero(np.diff(gm))[0] + 1],
+                               np.r_[np.nonzero(np.diff(gm))[0] + 1, gm.size])] if gm.size else []
         # fit sums as one 0/1 matrix product: exactly one segment of a fit is active at any
         # alpha, the groups of the others are zeroed by the mask of their segment
         self._fit_sum = np.zeros((len(self.fits), len(groups)))
         for j, g in enumerate(groups):
             self._fit_sum[segments[g[0]][0], j] = 1.0
-        self._single = all(len(f.segments) == 1 for f in self.fits)
+        rows = np.nonzero(masked)[0]
+        self._mask_span = (int(rows[0]), int(rows[-1]) + 1) if rows.size else (0, 0)
         # segment of each group, as closed bounds: an open bound b is the closed bound one
         # ulp inside (a > b exactly when a >= nextafter(b, +inf) in floating point)
         lo, hi = [], []
-        for g in groups:
+        for g in groups[self._mask_span[0]: self._mask_span[1]]:
             fi, seg = segments[g[0]]
             b_lo, b_hi, lo_inc, hi_inc = _disjoint_bounds(seg, self.fits[fi].segments)
             lo.append(b_lo if lo_inc else np.nextafter(b_lo, np.inf))
@@ -174,37 +203,52 @@ class FitSet:
         shape = np.shape(principal)
         return {n: values[i].reshape(shape) for i, n in enumerate(self.names)}
 
+    GATHER_BELOW = 512  # batch size under which the monomials are applied by one gather
+
     def evaluate_array(self, principal, alpha, others) -> np.ndarray:
         """Values as one (n_fits, N) array, N the flattened batch size."""
         x = np.ravel(principal)
+        n = x.size
         dtype = np.result_type(x, *(others[v] for v in self._variables), float)
-        table = np.empty((self._degree, x.size), dtype=dtype)
-        table[0] = 1.0
-        for j in range(1, self._degree):
-            np.multiply(table[j - 1], x, out=table[j])
-        groups = np.empty((len(self._coef), x.size), dtype=dtype)
-        np.matmul(self._coef[: self._n_plain], table, out=groups[: self._n_plain])
-        if self._n_plain < len(self._coef):
+        groups = np.empty((len(self._coef), n), dtype=dtype)
+        if self._plain_runs:
+            table = np.empty((self._degree, n), dtype=dtype)
+            table[0] = 1.0
+            for j in range(1, self._degree):
+                np.multiply(table[j - 1], x, out=table[j])
+            for r0, r1 in self._plain_runs:
+                np.matmul(self._coef[r0:r1, : self._degree], table, out=groups[r0:r1])
+        if self._shift.size:
             shifted = x[None, :] - self._shift
-            c = self._coef[self._n_plain:]
-            acc = np.broadcast_to(c[:, -1:], shifted.shape).astype(dtype)
-            for j in range(self._degree - 2, -1, -1):
-                acc = acc * shifted + c[:, j: j + 1]
-            groups[self._n_plain:] = acc
-        if self._variables:
+            c = self._coef[slice(*self._shift_span)]
+            d = self._shift_degree
+            if d == 1:
+                groups[slice(*self._shift_span)] = c[:, :1]
+            else:
+                acc = shifted * c[:, d - 1: d] + c[:, d - 2: d - 1]
+                for j in range(d - 3, -1, -1):
+                    acc *= shifted
+                    acc += c[:, j: j + 1]
+                groups[slice(*self._shift_span)] = acc
+        if self._factors:
             var = np.stack([np.ravel(others[v]) for v in self._variables])  # (n_vars, N)
-            pw = np.empty((self._max_power + 1,) + var.shape, dtype=var.dtype)
-            pw[0] = 1.0
-            for j in range(1, self._max_power + 1):
+            pw = np.empty((self._max_power,) + var.shape, dtype=var.dtype)
+            pw[0] = var
+            for j in range(1, self._max_power):
                 np.multiply(pw[j - 1], var, out=pw[j])
-            mono = pw[self._mono_exp[:, 0], 0]
-            for v in range(1, var.shape[0]):
-                mono = mono * pw[self._mono_exp[:, v], v]
-            g = groups[self._mono_lo: self._mono_hi]
-            g *= mono[self._group_mono]
-        if not self._single:
+            pw = pw.reshape(-1, n)
+            mono = pw[self._factors[0]]
+            for f in self._factors[1:]:
+                mono[: f.size] *= pw[f]
+            g = groups[self._mono_span[0]: self._mono_span[1]]
+            if n < self.GATHER_BELOW:
+                g *= mono[self._group_mono]
+            else:
+                for a, b, m in self._mono_runs:
+                    g[a:b] *= mono[m]
+        if self._mask_span[1]:
             a = np.ravel(np.real(alpha))[None, :]
-            groups *= (a >= self._lo) & (a <= self._hi)
+            groups[self._mask_span[0]: self._mask_span[1]] *= (a >= self._lo) & (a <= self._hi)
         return np.matmul(self._fit_sum, groups)
 
 
