@@ -34,17 +34,20 @@ def load_f15_data() -> dict:
     return json.loads(text)
 
 
-def _smooth_sign(beta_deg, width_deg: float, a2: float, a3: float):
+def _smooth_sign(beta_deg, width_deg: float, a2: float, a3: float, sign=None):
     """Odd cubic step: -1 below -width, +1 above, -1 + a2 (b+w)^2 - a3 (b+w)^3 between.
 
     Evaluated as sign(b) * step(|b|), which equals the source's formula and is exactly odd
     in floating point, so mirror-image states give mirror-image coefficients bit for bit.
+    `sign` (±1.0 by the sign of Re beta) may be passed in when already at hand.
     """
-    b = abs_real(beta_deg)
+    if sign is None:
+        sign = np.where(np.real(beta_deg) < 0, -1.0, 1.0)
+    b = beta_deg * sign  # |beta|, exactly
     u = b + width_deg
     inner = -1.0 + a2 * u * u - a3 * u * u * u
     step = np.where(np.real(b) >= width_deg, 1.0, inner)
-    return np.where(np.real(beta_deg) < 0, -step, step)
+    return step * sign
 
 
 def _bump(v, lo: float, hi: float, star: float):
@@ -77,7 +80,10 @@ class F15AfitAero:
                        0.5 * ba * a2**2 * (a2 - 3 * a1))
 
     def coefficients(self, alpha, beta, p_hat, q_hat, r_hat, controls) -> np.ndarray:
-        alpha, beta, p_hat, q_hat, r_hat = np.broadcast_arrays(alpha, beta, p_hat, q_hat, r_hat)
+        args = [np.asarray(a) for a in (alpha, beta, p_hat, q_hat, r_hat)]
+        if any(a.shape != args[0].shape for a in args[1:]):
+            args = np.broadcast_arrays(*args)
+        alpha, beta, p_hat, q_hat, r_hat = args
         controls = np.asarray(controls)
         if controls.shape[-1] != N_CONTROLS:
             raise ValueError(f"controls must have last axis {N_CONTROLS}, got {controls.shape}")
@@ -105,13 +111,16 @@ class F15AfitAero:
         cz = -(cfz * ca + cfx * sa)
         cm = fit["CMM1"] + fit["CMMQ"] * q_hat
 
-        epa02s = _smooth_sign(beta_deg, 1.0, 1.5, 0.5)
-        epa02l = _smooth_sign(beta_deg, 5.0, 0.06, 0.004)
+        sign = np.where(np.real(beta) < 0, -1.0, 1.0)
+        epa02s = _smooth_sign(beta_deg, 1.0, 1.5, 0.5, sign)
+        epa02l = _smooth_sign(beta_deg, 5.0, 0.06, 0.004, sign)
         cyrb, cnrb = self._asymmetry(alpha, beta)
         cy = (fit["CFY1"] * epa02l + fit["CYDAD"] * ail_deg
               + fit["CYDRD"] * rud_deg * k["DRFLX5"] * k["EPA43"]
               + fit["CYDTD"] * k["DTFLX5"] * dt_deg
-              + fit["CFYP"] * p_hat + fit["CFYR"] * r_hat + cyrb)
+              + fit["CFYP"] * p_hat + fit["CFYR"] * r_hat)
+        if cyrb is not None:
+            cy = cy + cyrb
         cl = (fit["CML1"] * epa02s + fit["CLDAD"] * ail_deg
               + fit["CLDRD"] * rud_deg * k["DRFLX1"] * k["EPA43"]
               + fit["CLDTD"] * k["DTFLX1"] * dt_deg
@@ -119,18 +128,25 @@ class F15AfitAero:
         cn = (fit["CMN1"] * epa02s + fit["CNDAD"] * ail_deg
               + fit["CNDRD"] * rud_deg * k["DRFLX3"] * k["EPA43"]
               + fit["CNDTD"] * k["DTFLX3"] * dt_deg
-              + fit["CMNP"] * p_hat + fit["CMNR"] * r_hat + k["DCNB"] * beta_deg + cnrb)
-        return np.stack(np.broadcast_arrays(cx, cy, cz, cl, cm, cn), axis=-1)
+              + fit["CMNP"] * p_hat + fit["CMNR"] * r_hat + k["DCNB"] * beta_deg)
+        if cnrb is not None:
+            cn = cn + cnrb
+        parts = (cx, cy, cz, cl, cm, cn)
+        out = np.empty(np.broadcast_shapes(*(np.shape(c) for c in parts)) + (6,),
+                       dtype=np.result_type(*parts))
+        for i, c in enumerate(parts):
+            out[..., i] = c
+        return out
 
     def _asymmetry(self, alpha, beta):
-        """High-α asymmetric terms CYRB (α > 35°) and CNRB (α > 40°), zero elsewhere."""
+        """High-α asymmetric terms CYRB (α > 35°) and CNRB (α > 40°), zero elsewhere (None
+        for both when zero at every point)."""
         ar, br = np.real(alpha), np.real(beta)
         a90 = 90.0 / self.deg
-        zero = np.zeros(np.shape(alpha))
         on_y = (ar >= 0.6108652) & (br >= -0.0872665) & (br <= 0.1745329)
         on_n = (ar >= 0.69813) & (br >= -0.174532) & (br <= 0.34906)
-        if not (np.any(on_y) or np.any(on_n)):
-            return zero, zero
+        if not (on_y.any() or on_n.any()):
+            return None, None
         cyrb = np.where(on_y, 0.164 * _bump(alpha, 0.6108652, a90, 0.95993)
                         * _bump(beta, -0.0872665, 0.1745329, 0.087266), 0.0)
         cnrb = np.where(on_n, 0.034 * _bump(alpha, 0.69813, a90, 1.0472)

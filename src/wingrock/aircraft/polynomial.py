@@ -200,8 +200,8 @@ class FitSet:
         """Values of every fit. principal and alpha (rad) share one batch shape; `others` maps
         variable names to arrays of that shape. Returns {fit name: array}."""
         values = self.evaluate_array(principal, alpha, others)
-        shape = np.shape(principal)
-        return {n: values[i].reshape(shape) for i, n in enumerate(self.names)}
+        values = values.reshape(values.shape[:1] + np.shape(principal))
+        return dict(zip(self.names, values))
 
     GATHER_BELOW = 512  # batch size under which the monomials are applied by one gather
 
@@ -212,10 +212,7 @@ class FitSet:
         dtype = np.result_type(x, *(others[v] for v in self._variables), float)
         groups = np.empty((len(self._coef), n), dtype=dtype)
         if self._plain_runs:
-            table = np.empty((self._degree, n), dtype=dtype)
-            table[0] = 1.0
-            for j in range(1, self._degree):
-                np.multiply(table[j - 1], x, out=table[j])
+            table = _powers(x, self._degree, dtype, n < self.GATHER_BELOW)
             for r0, r1 in self._plain_runs:
                 np.matmul(self._coef[r0:r1, : self._degree], table, out=groups[r0:r1])
         if self._shift.size:
@@ -231,11 +228,16 @@ class FitSet:
                     acc += c[:, j: j + 1]
                 groups[slice(*self._shift_span)] = acc
         if self._factors:
-            var = np.stack([np.ravel(others[v]) for v in self._variables])  # (n_vars, N)
-            pw = np.empty((self._max_power,) + var.shape, dtype=var.dtype)
-            pw[0] = var
-            for j in range(1, self._max_power):
-                np.multiply(pw[j - 1], var, out=pw[j])
+            n_vars = len(self._variables)
+            pw = np.empty((self._max_power, n_vars, n), dtype=dtype)
+            for i, v in enumerate(self._variables):
+                pw[0, i] = np.ravel(others[v])
+            if n < self.GATHER_BELOW:
+                pw[1:] = pw[0]
+                np.cumprod(pw, axis=0, out=pw)
+            else:
+                for j in range(1, self._max_power):
+                    np.multiply(pw[j - 1], pw[0], out=pw[j])
             pw = pw.reshape(-1, n)
             mono = pw[self._factors[0]]
             for f in self._factors[1:]:
@@ -250,6 +252,19 @@ class FitSet:
             a = np.ravel(np.real(alpha))[None, :]
             groups[self._mask_span[0]: self._mask_span[1]] *= (a >= self._lo) & (a <= self._hi)
         return np.matmul(self._fit_sum, groups)
+
+
+def _powers(x: np.ndarray, degree: int, dtype, small: bool) -> np.ndarray:
+    """(degree, N) table of x**0 .. x**(degree-1), each power the previous times x."""
+    table = np.empty((degree, x.size), dtype=dtype)
+    if small:  # fewest calls: a running product down the rows
+        table[0] = 1.0
+        table[1:] = x
+        return np.cumprod(table, axis=0, out=table)
+    table[0] = 1.0
+    for j in range(1, degree):
+        np.multiply(table[j - 1], x, out=table[j])
+    return table
 
 
 def _disjoint_bounds(seg: Segment, all_segments) -> tuple[float, float, bool, bool]:

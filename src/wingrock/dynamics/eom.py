@@ -73,13 +73,17 @@ class EquationsOfMotion:
 
     def _derivative(self, x, u) -> np.ndarray:
         par = self.par
-        c = self.coefficients(x, u)
-        alpha, beta, V, p, q, r, phi, theta = np.moveaxis(x, -1, 0)
+        alpha, beta, V, p, q, r, phi, theta = (x[..., i] for i in range(N_STATES))
+        # the aerodynamic coefficients with thrust, as in `coefficients` (not called, to
+        # spare its copy of the six coefficients)
+        half_b, half_c = par.b_ft / (2.0 * V), par.cbar_ft / (2.0 * V)
+        c = self.aircraft.aero.coefficients(alpha, beta, p * half_b, q * half_c, r * half_b, u)
         qbar_s = par.dynamic_pressure(V) * par.S_ft2
+        thrust_cx = par.thrust_lbf / qbar_s
         m, g = par.mass_slug, par.g_ft_s2
         # body-axis specific forces including gravity (ft/s^2)
         st, ct, sp, cp = np.sin(theta), np.cos(theta), np.sin(phi), np.cos(phi)
-        ax = qbar_s * c[..., 0] / m - g * st
+        ax = qbar_s * (c[..., 0] + thrust_cx) / m - g * st
         ay = qbar_s * c[..., 1] / m + g * ct * sp
         az = qbar_s * c[..., 2] / m + g * ct * cp
         sa, ca, sb, cb = np.sin(alpha), np.cos(alpha), np.sin(beta), np.cos(beta)
@@ -87,7 +91,7 @@ class EquationsOfMotion:
         beta_dot = (-(ax / V * sb + r) * ca + ay / V * cb - (az / V * sb - p) * sa)
         V_dot = ax * ca * cb + ay * sb + az * sa * cb
         L = qbar_s * par.b_ft * c[..., 3]
-        M = qbar_s * par.cbar_ft * c[..., 4]
+        M = qbar_s * par.cbar_ft * (c[..., 4] + thrust_cx * par.thrust_arm_ft / par.cbar_ft)
         N = qbar_s * par.b_ft * c[..., 5]
         p_dot = self._p_qr * q * r + self._p_pq * p * q + self._p_l * L + self._p_n * N
         q_dot = M / par.Iy + self._q_pr * p * r + self._q_rp2 * (r * r - p * p)
@@ -95,5 +99,9 @@ class EquationsOfMotion:
         tt = np.tan(theta)
         phi_dot = p + (q * sp + r * cp) * tt
         theta_dot = q * cp - r * sp
-        return np.stack([alpha_dot, beta_dot, V_dot, p_dot, q_dot, r_dot, phi_dot, theta_dot],
-                        axis=-1)
+        parts = (alpha_dot, beta_dot, V_dot, p_dot, q_dot, r_dot, phi_dot, theta_dot)
+        out = np.empty(np.broadcast_shapes(alpha_dot.shape, theta_dot.shape) + (N_STATES,),
+                       dtype=np.result_type(alpha_dot, theta_dot))
+        for i, d in enumerate(parts):
+            out[..., i] = d
+        return out
