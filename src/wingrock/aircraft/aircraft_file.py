@@ -124,7 +124,7 @@ def parse_aircraft(data: dict, source: str = "<aircraft file>") -> Aircraft:
         if "format" not in data:
             r.missing("format", f'"{FORMAT}"')
         r.fail("format", data["format"], f'"{FORMAT}"')
-    if data.get("version") != VERSION or isinstance(data.get("version"), bool):
+    if data.get("version") != VERSION or type(data.get("version")) is not int:
         if "version" not in data:
             r.missing("version", str(VERSION))
         r.fail("version", data["version"], f"{VERSION} (the only version this wingrock reads)")
@@ -234,6 +234,12 @@ def read_aircraft_file(path) -> Aircraft:
 
 
 # ----------------------------------------------------------------------------- writing
+def _deg(angle_rad: float) -> float:
+    """A grid angle back in degrees, without the last-bit noise of deg → rad → deg
+    (-3.7499999999999996 is written -3.75): breakpoints are given to far fewer digits."""
+    return float(f"{np.degrees(angle_rad):.12g}")
+
+
 def _num(x: float) -> str:
     x = float(x)
     if not math.isfinite(x):
@@ -266,8 +272,8 @@ def dumps_aircraft(name: str, par: AircraftParameters, tables: DerivativeTables,
             lines.append(f"{key} = {_num(getattr(par, field_name))}")
     lines += ["", "[grid]", f"interpolation = {_string(tables.interpolation)}",
               f"beta_limit_deg = {_num(beta_limit_deg)}",
-              "alpha_deg = [" + ", ".join(_num(a) for a in np.degrees(tables.alpha_rad)) + "]",
-              "stabilator_deg = [" + ", ".join(_num(s) for s in np.degrees(tables.stabilator_rad))
+              "alpha_deg = [" + ", ".join(_num(_deg(a)) for a in tables.alpha_rad) + "]",
+              "stabilator_deg = [" + ", ".join(_num(_deg(s)) for s in tables.stabilator_rad)
               + "]", "", "[tables]"]
     for key in tables.names:
         v = tables.tables[key]

@@ -52,7 +52,7 @@ def run(args) -> int:
         if grid is None:
             continue
         if len(grid) < minimum or np.any(np.diff(grid) <= 0):
-            raise InputError(f"{name} {list(grid)}: expected at least {minimum} strictly "
+            raise InputError(f"{name} {[float(g) for g in grid]}: expected at least {minimum} strictly "
                              "increasing angles (deg)")
     try:
         tables = export_tables(aircraft, alpha, stab, args.interpolation)
