@@ -157,3 +157,18 @@ def test_bad_aircraft_file_exits_2(tmp_path, capsys, small_text):
     assert main(["predict", "--aircraft", str(path)]) == 2
     err = capsys.readouterr().err
     assert "geometry.b_ft = 0.0: expected a positive number" in err
+
+
+@pytest.mark.parametrize("old, new, key", [
+    ("rho_slug_ft3 = 0.0012673", "rho_slug_ft3 = 1e-300", "atmosphere.rho_slug_ft3"),
+    ("rho_slug_ft3 = 0.0012673", "rho_slug_ft3 = 0.653", "atmosphere.rho_slug_ft3"),
+    ("g_ft_s2 = 32.174", "g_ft_s2 = 9.81", "mass.g_ft_s2"),
+])
+def test_implausible_values_are_named(tmp_path, old, new, key):
+    path = tmp_path / "a.toml"
+    assert main(["export", "--out", str(path)]) == 0
+    text = path.read_text()
+    assert old in text
+    path.write_text(text.replace(old, new))
+    with pytest.raises(AircraftFileError, match=key.replace(".", r"\.")):
+        read_aircraft_file(path)

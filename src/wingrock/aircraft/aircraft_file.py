@@ -58,6 +58,9 @@ SECTIONS = {
     "atmosphere": {"rho_slug_ft3": ("rho_slug_ft3", "a positive number (air density, "
                                     "slug/ft^3)")},
 }
+# physically possible ranges (an aircraft in Earth's atmosphere), against typing slips such as
+# a density in kg/m^3 or 1e-300
+PLAUSIBLE = {"g_ft_s2": (30.0, 34.0), "rho_slug_ft3": (1e-6, 3e-3)}
 POSITIVE = {"weight_lbf", "g_ft_s2", "Ix_slug_ft2", "Iy_slug_ft2", "Iz_slug_ft2", "S_ft2",
             "b_ft", "cbar_ft", "rho_slug_ft3"}
 TOP_KEYS = ("format", "version", "name", "source", "grid", "tables") + tuple(SECTIONS)
@@ -144,6 +147,9 @@ def parse_aircraft(data: dict, source: str = "<aircraft file>") -> Aircraft:
                 r.fail(full, sec[key], expected)
             if key == "thrust_lbf" and v < 0:
                 r.fail(full, sec[key], expected)
+            if key in PLAUSIBLE and not PLAUSIBLE[key][0] <= v <= PLAUSIBLE[key][1]:
+                lo, hi = PLAUSIBLE[key]
+                r.fail(full, sec[key], f"{expected}, between {lo:g} and {hi:g}")
             fields[field_name] = v
     try:
         par = AircraftParameters(**fields)
