@@ -158,3 +158,17 @@ def test_no_stability_change_unlabelled_at_any_step(eom, max_step_deg):
     # every change of the unstable count between consecutive points carries a label
     changes = np.flatnonzero(np.diff(br.n_unstable) != 0)
     assert set(changes) <= {sp.index for sp in br.special_points}
+
+
+def test_pitch_damping_variant_removes_only_the_longitudinal_hopf_points():
+    """The explicit variant without CMMQ's positive window: no short-period Hopf points, the
+    pitchfork and the wing-rock Hopf point unchanged (q does not enter them at wings level)."""
+    from wingrock.aircraft import f15
+    from wingrock.dynamics.eom import EquationsOfMotion
+
+    variant = EquationsOfMotion(f15(pitch_damping="no-positive-window"))
+    br = symmetric_branch(variant, -2.0, -2.0, -30.0)
+    kinds = sorted((sp.kind, round(math.degrees(sp.parameter), 4)) for sp in br.special_points)
+    assert kinds == [("bp", -6.4939), ("hopf", -19.3262)]
+    with pytest.raises(ValueError, match="pitch_damping='paper'"):
+        f15(pitch_damping="paper")

@@ -56,14 +56,30 @@ def _bump(v, lo: float, hi: float, star: float):
     return (5 * zs**2 - 4 * zs * z - 1) * (z * z - 1) ** 2 / (zs**2 - 1) ** 3
 
 
+PITCH_DAMPING_VARIANTS = ("source", "no-positive-window")
+
+
 @dataclass
 class F15AfitAero:
-    """AFIT F-15 aerodynamics. Implements `AeroModel` (see `aero.py` for units)."""
+    """AFIT F-15 aerodynamics. Implements `AeroModel` (see `aero.py` for units).
+
+    pitch_damping: "source" (default) uses the printed CMMQ as it is, positive (destabilising)
+    for α ≈ 10.5°–14.3°, which makes the short period unstable between two Hopf points the
+    paper does not show; "no-positive-window" is an explicit variant that limits CMMQ to
+    at most zero there, for users who want to see the model without that window. It is never
+    applied silently: the built-in model (`wingrock.aircraft.f15()`) is the source.
+    """
 
     name: str = "F-15 (AFIT polynomial model, Mach 0.6, 20,000 ft)"
     data: dict = field(default_factory=load_f15_data, repr=False)
+    pitch_damping: str = "source"
 
     def __post_init__(self) -> None:
+        if self.pitch_damping not in PITCH_DAMPING_VARIANTS:
+            raise ValueError(f"pitch_damping={self.pitch_damping!r}: expected one of "
+                             f"{PITCH_DAMPING_VARIANTS}")
+        if self.pitch_damping != "source":
+            self.name += f" [pitch damping: {self.pitch_damping}]"
         self.fits = {n: PiecewiseFit.from_spec(n, s) for n, s in self.data["fits"].items()}
         # the low-alpha drag fit is a polynomial in the lift coefficient: a second stage
         self._alpha_fits = FitSet([f for n, f in self.fits.items() if n != "CFX1"])
@@ -109,7 +125,10 @@ class F15AfitAero:
         sa, ca = np.sin(alpha), np.cos(alpha)
         cx = cfz * sa - cfx * ca
         cz = -(cfz * ca + cfx * sa)
-        cm = fit["CMM1"] + fit["CMMQ"] * q_hat
+        cmq = fit["CMMQ"]
+        if self.pitch_damping == "no-positive-window":
+            cmq = np.where(np.real(cmq) > 0, 0.0 * cmq, cmq)
+        cm = fit["CMM1"] + cmq * q_hat
 
         sign = np.where(np.real(beta) < 0, -1.0, 1.0)
         epa02s = _smooth_sign(beta_deg, 1.0, 1.5, 0.5, sign)

@@ -21,9 +21,12 @@ class Aircraft:
             raise TypeError(f"Aircraft.aero {self.aero!r} does not implement AeroModel")
 
 
-def f15() -> Aircraft:
-    """The built-in AFIT F-15 model of Liebst (1998)."""
+def f15(pitch_damping: str = "source") -> Aircraft:
+    """The built-in AFIT F-15 model of Liebst (1998), exactly as printed.
+
+    pitch_damping="no-positive-window" is an explicit variant without the printed CMMQ's
+    positive window at α ≈ 10.5°–14.3° (see `F15AfitAero`)."""
     from .afit_f15 import F15AfitAero, f15_parameters
 
-    aero = F15AfitAero()
+    aero = F15AfitAero(pitch_damping=pitch_damping)
     return Aircraft(name="F-15", parameters=f15_parameters(aero.data), aero=aero)
