@@ -95,3 +95,10 @@ def test_unwritable_output_is_one_line(capsys):
     assert main(["trim", "--alpha", "21.5", "--json", "/proc/no/such/file.json"]) == 2
     err = capsys.readouterr().err
     assert "cannot write" in err and "Traceback" not in err
+
+
+def test_pitch_damping_option_removes_the_short_period_crossings(tmp_path):
+    assert main(["rootlocus", "--from", "8", "--to", "22", "--step", "1",
+                 "--pitch-damping", "no-positive-window", "--out", str(tmp_path)]) == 0
+    modes = [c["mode"] for c in json.loads((tmp_path / "rootlocus.json").read_text())["crossings"]]
+    assert modes == ["spiral", "Dutch roll"]

@@ -79,9 +79,19 @@ def _default(obj):
     raise TypeError(f"cannot write {type(obj).__name__} as JSON")
 
 
+def add_model_options(parser: argparse.ArgumentParser) -> None:
+    """--pitch-damping: the printed CMMQ, or the explicit variant without its positive window."""
+    parser.add_argument("--pitch-damping", choices=("source", "no-positive-window"),
+                        default="source",
+                        help="F-15 pitch damping: the printed fit (default), or limited to <= 0 "
+                             "where the printed fit is positive (alpha 10.5-14.3 deg)")
+
+
 def add_feedback_options(parser: argparse.ArgumentParser, default: float | None = 0.0) -> None:
-    """--kp/--kbeta/--kp-units: analyse the closed loop δa = −Kp·p − Kβ·β (paper §11).
+    """--kp/--kbeta/--kp-units: analyse the closed loop δa = −Kp·p − Kβ·β (paper §11), and
+    the model options (every command that can close the loop can also pick the model).
     `default` None lets a command tell "not given" from zero."""
+    add_model_options(parser)
     g = parser.add_argument_group("feedback to the aileron (paper §11)")
     g.add_argument("--kp", type=finite_float, default=default, metavar="DEG",
                    help="roll-rate gain, deg of aileron per unit p*b/2V (paper: 50)")
@@ -92,11 +102,12 @@ def add_feedback_options(parser: argparse.ArgumentParser, default: float | None 
 
 
 def model_from_args(args):
-    """The built-in F-15's equations of motion, closed-loop when feedback gains are given."""
+    """The built-in F-15's equations of motion (with the chosen pitch damping), closed-loop
+    when feedback gains are given."""
     from ..aircraft import f15
     from ..dynamics.eom import EquationsOfMotion
 
-    eom = EquationsOfMotion(f15())
+    eom = EquationsOfMotion(f15(getattr(args, "pitch_damping", "source")))
     if getattr(args, "kp", 0.0) or getattr(args, "kbeta", 0.0):
         from ..analysis.feedback import ClosedLoop, FeedbackGains
 

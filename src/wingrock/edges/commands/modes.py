@@ -8,10 +8,8 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from ...aircraft import f15
 from ...analysis.modes import mode_named
 from ...analysis.rootlocus import modes_at_alpha, root_locus
-from ...dynamics.eom import EquationsOfMotion
 from ..cli import InputError
 from ..options import (add_feedback_options, add_output_options, finite_float, float_list,
                        model_from_args, write_csv, write_json)
@@ -51,6 +49,7 @@ def register(sub):
     e.add_argument("--mode", default="Dutch roll",
                    help="short period, phugoid, Dutch roll, roll, spiral, ...")
     add_output_options(e, figures=True)
+    add_feedback_options(e)
     e.set_defaults(run=run_eigvec)
     return p
 
@@ -124,7 +123,7 @@ def run_rootlocus(args) -> int:
 
 
 def run_eigvec(args) -> int:
-    eom = EquationsOfMotion(f15())
+    eom = model_from_args(args)
     pt = modes_at_alpha(eom, math.radians(args.alpha))
     try:
         mode = mode_named(pt.modes, args.mode)

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import math
 
-from ...aircraft import f15
-from ...dynamics.eom import EquationsOfMotion
 from ...dynamics.trim import trim_at_alpha, trim_at_stabilator
-from ..options import add_output_options, float_list, write_csv, write_json
+from ..options import (add_model_options, add_output_options, float_list, model_from_args,
+                       write_csv, write_json)
 
 FIELDS = ["alpha_deg", "stabilator_deg", "theta_deg", "V_ft_s", "residual"]
 
@@ -24,12 +23,13 @@ def register(sub):
     p.add_argument("--all", action="store_true",
                    help="with --stabilator: every trim found, not only the lowest alpha")
     add_output_options(p)
+    add_model_options(p)
     p.set_defaults(run=run)
     return p
 
 
 def run(args) -> int:
-    eom = EquationsOfMotion(f15())
+    eom = model_from_args(args)
     points = []
     if args.alpha is not None:
         for a in args.alpha:
