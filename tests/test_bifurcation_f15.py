@@ -172,3 +172,31 @@ def test_pitch_damping_variant_removes_only_the_longitudinal_hopf_points():
     assert kinds == [("bp", -6.4939), ("hopf", -19.3262)]
     with pytest.raises(ValueError, match="pitch_damping='paper'"):
         f15(pitch_damping="paper")
+
+
+def test_large_wing_rock_orbit_against_simulation(eom, branch1):
+    """Past the hysteresis loop (stabilator −21.5°) a simulation from the trim plus 1° of
+    sideslip grows into the continued large orbit: period and roll peak within 0.1 %."""
+    from wingrock.analysis.continuation import PeriodicSettings, continue_periodic_from_hopf
+    from wingrock.analysis.simulation import simulate
+
+    hopf = next(sp for sp in branch1.points_of("hopf") if sp.data["omega"] > 2.0)
+    tp = trim_at_stabilator(eom, math.radians(-2.0))
+    problem = control_problem(eom, tp.x, tp.u)
+    settings = PeriodicSettings(ntst=80, p_min=math.radians(-21.5), p_max=math.radians(-2),
+                                max_points=300)
+    orbits = continue_periodic_from_hopf(problem.f, hopf, settings, jacobian=problem.jacobian)
+    assert math.degrees(orbits.parameter[-1]) == pytest.approx(-21.5, abs=1e-9)
+    assert orbits.n_unstable[-1] == 0 and orbits.points_of("fold_cycle")
+    period, phi_peak = orbits.extra["period"][-1], orbits.extra["state_max"][-1, 6]
+    trim = trim_at_stabilator(eom, orbits.parameter[-1])
+    x0 = trim.x.copy()
+    x0[1] += math.radians(1.0)
+    sim = simulate(eom, x0, trim.u, 100.0, dt=0.002)
+    assert sim.stop_reason == "t_end reached"
+    late = sim.t >= 70.0
+    t, phi = sim.t[late], sim.x[late, 6]
+    up = np.flatnonzero((phi[:-1] < 0) & (phi[1:] >= 0))
+    crossings = t[up] - phi[up] * (t[up + 1] - t[up]) / (phi[up + 1] - phi[up])
+    assert abs(np.mean(np.diff(crossings)) - period) / period < 1e-3
+    assert abs(phi.max() - phi_peak) / phi_peak < 1e-3

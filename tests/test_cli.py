@@ -102,3 +102,13 @@ def test_pitch_damping_option_removes_the_short_period_crossings(tmp_path):
                  "--pitch-damping", "no-positive-window", "--out", str(tmp_path)]) == 0
     modes = [c["mode"] for c in json.loads((tmp_path / "rootlocus.json").read_text())["crossings"]]
     assert modes == ["spiral", "Dutch roll"]
+
+
+def test_simulate_writes_history_and_refuses_bad_times(tmp_path, capsys):
+    assert main(["simulate", "--stabilator", "-15", "--time", "5", "--out", str(tmp_path)]) == 0
+    header = (tmp_path / "simulate.csv").read_text().splitlines()[0]
+    assert header.startswith("t_s,alpha_deg,beta_deg,V_ft_s")
+    summary = json.loads((tmp_path / "simulate.json").read_text())
+    assert summary["stop_reason"] == "t_end reached" and summary["beta0_deg"] == 1.0
+    assert main(["simulate", "--stabilator", "-15", "--time", "-1"]) == 2
+    assert "need 0 < --dt <= --time" in capsys.readouterr().err

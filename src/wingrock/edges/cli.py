@@ -19,6 +19,7 @@ COMMAND_MODULES = [
     "wingrock.edges.commands.bifurcate",
     "wingrock.edges.commands.predict",
     "wingrock.edges.commands.export",
+    "wingrock.edges.commands.simulate",
     "wingrock.edges.commands.reproduce",
 ]
 

@@ -1,0 +1,81 @@
+"""`wingrock simulate`: time history from a wings-level trim with a sideslip disturbance."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from tqdm import tqdm  # noqa: E402
+
+from ...analysis.simulation import simulate  # noqa: E402
+from ...dynamics.states import STATE_NAMES, STATE_UNITS_EDGE, state_to_edge_units  # noqa: E402
+from ...dynamics.trim import trim_at_stabilator  # noqa: E402
+from ..cli import InputError  # noqa: E402
+from ..options import add_feedback_options, finite_float, model_from_args, write_json  # noqa: E402
+
+
+def register(sub):
+    p = sub.add_parser("simulate", help="time history from a trim with a sideslip disturbance",
+                       description="Trim the built-in F-15 at a stabilator, add a sideslip "
+                       "disturbance and integrate: wing rock grows into its limit cycle (or "
+                       "decays). Writes simulate.csv, simulate.json and simulate.png.")
+    p.add_argument("--stabilator", type=finite_float, required=True, metavar="DEG")
+    p.add_argument("--beta0", type=finite_float, default=1.0, metavar="DEG",
+                   help="initial sideslip disturbance, deg (default 1)")
+    p.add_argument("--time", type=finite_float, default=120.0, metavar="S",
+                   help="simulated time, s (default 120)")
+    p.add_argument("--dt", type=finite_float, default=0.05, metavar="S", help="output step, s")
+    p.add_argument("--out", type=Path, default=Path("out/simulate"), metavar="DIR")
+    add_feedback_options(p)
+    p.set_defaults(run=run)
+    return p
+
+
+def run(args) -> int:
+    if not 0 < args.time <= 3600 or not 0 < args.dt <= args.time:
+        raise InputError(f"need 0 < --dt <= --time <= 3600 s, got --time {args.time}, "
+                         f"--dt {args.dt}")
+    if abs(args.beta0) > 20:
+        raise InputError(f"--beta0 {args.beta0}: the data cover sideslip within +-20 deg")
+    eom = model_from_args(args)
+    tp = trim_at_stabilator(eom, math.radians(args.stabilator))
+    x0 = tp.x.copy()
+    x0[1] += math.radians(args.beta0)
+    with tqdm(total=args.time, desc="simulate", unit="s", leave=False) as bar:
+        def progress(t, t_end):
+            bar.update(t - bar.n)
+        sim = simulate(eom, x0, tp.u, args.time, args.dt, progress=progress)
+    xe = state_to_edge_units(sim.x)
+    out = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    header = ["t_s"] + [f"{n}_{u.replace('/', '_')}" for n, u in zip(STATE_NAMES, STATE_UNITS_EDGE)]
+    np.savetxt(out / "simulate.csv", np.column_stack([sim.t, xe]), delimiter=",",
+               header=",".join(header), comments="")
+    last = sim.t >= sim.t[-1] - min(20.0, 0.25 * sim.t[-1])
+    summary = {"aircraft": "F-15", "trim": tp.as_dict_deg(), "beta0_deg": args.beta0,
+               "stop_reason": sim.stop_reason, "t_end_s": float(sim.t[-1]),
+               "last_window_s": float(sim.t[-1] - sim.t[last][0]),
+               "phi_peak_last_window_deg": float(np.max(np.abs(xe[last, 6]))),
+               "alpha_range_last_window_deg": [float(xe[last, 0].min()), float(xe[last, 0].max())]}
+    write_json(out / "simulate.json", summary)
+    fig, axes = plt.subplots(3, 1, figsize=(10, 7), sharex=True)
+    for ax, k, lab in zip(axes, (6, 1, 0), ("roll angle φ (deg)", "sideslip β (deg)",
+                                            "angle of attack α (deg)")):
+        ax.plot(sim.t, xe[:, k], lw=0.9)
+        ax.set_ylabel(lab)
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("time (s)")
+    axes[0].set_title(f"F-15 at stabilator {args.stabilator:g}° (trim α "
+                      f"{math.degrees(tp.alpha):.2f}°), β disturbance {args.beta0:g}°")
+    fig.tight_layout()
+    fig.savefig(out / "simulate.png", dpi=120)
+    plt.close(fig)
+    print(f"{sim.stop_reason}; roll peak over the last {summary['last_window_s']:.0f} s: "
+          f"{summary['phi_peak_last_window_deg']:.2f} deg")
+    print(f"wrote {out}/simulate.png, simulate.csv, simulate.json")
+    return 130 if sim.stop_reason.startswith("interrupted") else 0
