@@ -3,7 +3,8 @@
 Runs the other commands in turn (each writes its own CSV/JSON beside its figures):
 Table 1 and 2 (trim, modes), Figure 4 (root locus), Figure 5 (eigenvector), Figure 2
 (bifurcation diagram with the wing-rock orbits), Figure 6 with the critical derivatives
-(prediction), Figures 7–9 (root loci with feedback to the aileron). A step that fails is reported and the others still run.
+(prediction), a time history of the wing-rock limit cycle, Figures 7–9 (root loci with
+feedback to the aileron). A step that fails is reported and the others still run.
 """
 
 from __future__ import annotations
@@ -42,6 +43,9 @@ def steps(out: Path, quick: bool) -> list[tuple[str, list[str]]]:
          + (["--periodic", "none"] if quick else [])),
         ("Figure 6 and critical derivatives: onset prediction",
          ["predict", "--full-model", "--figure6", "--sensitivity", "--out", str(out / "predict")]),
+        ("Wing rock in time: stabilator -21.5 deg, 1 deg sideslip disturbance (the limit cycle "
+         "of Figure 2)",
+         ["simulate", "--stabilator", "-21.5", "--time", "90", "--out", str(out / "simulate")]),
         ("Figure 7: root locus with roll-rate feedback Kp = 50",
          ["rootlocus", "--kp", "50", "--out", str(out / "figure7_kp")]),
         ("Figure 8: root locus with sideslip feedback Kbeta = 20",
