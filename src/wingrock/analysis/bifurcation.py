@@ -19,7 +19,7 @@ from ..dynamics.linearise import complex_step_jacobian
 from ..dynamics.states import N_STATES, STATE_NAMES
 from ..dynamics.trim import trim_at_stabilator
 from .continuation import (Branch, ContinuationError, ContinuationSettings, EquilibriumProblem,
-                           continue_equilibria, join_branches, switch_branch)
+                           continue_both_ways, switch_branch)
 from .continuation.periodic import PeriodicSettings, continue_periodic_from_hopf
 
 # characteristic magnitudes of α, β, V, p, q, r, φ, θ and the control: continuation steps and
@@ -75,20 +75,21 @@ class BifurcationStudy:
     notes: list[str] = field(default_factory=list)
 
 
-def symmetric_branch(eom: EquationsOfMotion, start_deg: float, from_deg: float, to_deg: float,
-                     settings: ContinuationSettings | None = None, progress=None) -> Branch:
-    """The wings-level branch in stabilator (deg at this call only), from a trim at
-    `start_deg`, continued both ways over [min, max] of (from_deg, to_deg)."""
-    lo, hi = sorted((math.radians(from_deg), math.radians(to_deg)))
+def stabilator_problem(eom: EquationsOfMotion, start_deg: float) -> EquilibriumProblem:
+    """The continuation problem in stabilator from the wings-level trim at `start_deg` (deg)."""
     tp = trim_at_stabilator(eom, math.radians(start_deg))
-    problem = control_problem(eom, tp.x, tp.u)
-    st = settings or default_settings(lo, hi)
-    back = continue_equilibria(problem, st, -1, progress)
-    if back.stop_reason == "interrupted":
-        back.label = "branch 1"
-        return back
-    fwd = continue_equilibria(problem, st, +1, progress)
-    branch = join_branches(back, fwd)
+    return control_problem(eom, tp.x, tp.u)
+
+
+def symmetric_branch(eom: EquationsOfMotion, start_deg: float, from_deg: float, to_deg: float,
+                     settings: ContinuationSettings | None = None, progress=None,
+                     problem: EquilibriumProblem | None = None) -> Branch:
+    """The wings-level branch in stabilator (deg at this call only), from a trim at
+    `start_deg` (or the given `problem`), continued both ways over [min, max] of
+    (from_deg, to_deg)."""
+    lo, hi = sorted((math.radians(from_deg), math.radians(to_deg)))
+    problem = problem or stabilator_problem(eom, start_deg)
+    branch = continue_both_ways(problem, settings or default_settings(lo, hi), progress)
     branch.label = "branch 1"
     return branch
 
@@ -104,12 +105,11 @@ def bifurcation_study(eom: EquationsOfMotion, start_deg: float = -2.0, from_deg:
     lo, hi = sorted((math.radians(from_deg), math.radians(to_deg)))
     st = settings or default_settings(lo, hi)
     study = BifurcationStudy()
-    main = symmetric_branch(eom, start_deg, from_deg, to_deg, st, progress)
+    problem = stabilator_problem(eom, start_deg)
+    main = symmetric_branch(eom, start_deg, from_deg, to_deg, st, progress, problem)
     study.equilibria.append(main)
     if _interrupted(main, study):
         return study
-    tp = trim_at_stabilator(eom, math.radians(start_deg))
-    problem = control_problem(eom, tp.x, tp.u)
     if switch:
         for k, bp in enumerate(main.points_of("bp"), start=1):
             for sense, sign in (("+", 1), ("-", -1)):

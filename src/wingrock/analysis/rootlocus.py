@@ -1,8 +1,8 @@
 """Eigenvalues along the trimmed wings-level branch, parameterised by angle of attack.
 
 The root locus of the paper's Figure 4: at each α a trim, its linear model and its named
-modes; stability crossings (a mode's real part changing sign between grid points) are located
-by bisection in α to `tol_deg`.
+modes; stability crossings (changes in the number of right-half-plane eigenvalues between grid
+points) are located by recursive bisection in α to `tol_deg`.
 """
 
 from __future__ import annotations

@@ -19,7 +19,7 @@ import numpy as np
 from ..numerics import sign_changes
 from .eom import EquationsOfMotion
 from .linearise import complex_step_jacobian
-from .states import ALPHA, N_STATES, THETA, V
+from .states import ALPHA, LATERAL, LONGITUDINAL, N_STATES, THETA, V
 
 
 class TrimError(ValueError):
@@ -114,6 +114,12 @@ def _force_balance(eom: EquationsOfMotion, alpha, stab):
     return cm, theta, np.where(lift, Vt, np.nan)
 
 
+def _at_root(i: int, cm, *arrays) -> list[float]:
+    """Each array linearly interpolated to where Cm crosses zero between grid points i, i+1."""
+    w = cm[i] / (cm[i] - cm[i + 1]) if cm[i] != cm[i + 1] else 0.0
+    return [a[i] + w * (a[i + 1] - a[i]) for a in arrays]
+
+
 def _start_state(alpha, theta, Vt):
     x = np.zeros(N_STATES)
     x[ALPHA], x[V_IDX], x[THETA] = alpha, Vt, theta
@@ -174,11 +180,8 @@ def trim_at_alpha(eom: EquationsOfMotion, alpha: float,
             f"no stabilator in [{math.degrees(lo):.1f}, {math.degrees(hi):.1f}] deg trims "
             f"alpha={math.degrees(alpha):.4g} deg (pitching moment Cm does not change sign: "
             f"{np.nanmin(cm):.4f} to {np.nanmax(cm):.4f})")
-    i = roots[0]
-    w = cm[i] / (cm[i] - cm[i + 1]) if cm[i] != cm[i + 1] else 0.0
-    stab = grid[i] + w * (grid[i + 1] - grid[i])
-    x = _start_state(alpha, theta[i] + w * (theta[i + 1] - theta[i]),
-                     Vt[i] + w * (Vt[i + 1] - Vt[i]))
+    stab, th, v = _at_root(roots[0], cm, grid, theta, Vt)
+    x = _start_state(alpha, th, v)
     x, u, res = _polish(eom, x, np.array([stab, 0.0, 0.0, 0.0]), free_control=True)
     tp = _checked(eom, TrimPoint(x=x, u=u, residual=res))
     if not lo <= tp.stabilator <= hi:
@@ -207,9 +210,7 @@ def trim_at_stabilator(eom: EquationsOfMotion, stabilator: float,
     cm, theta, Vt = _force_balance(eom, alphas, stabilator)
     solutions = []
     for i in sign_changes(cm):
-        w = cm[i] / (cm[i] - cm[i + 1]) if cm[i] != cm[i + 1] else 0.0
-        x = _start_state(alphas[i] + w * (alphas[i + 1] - alphas[i]),
-                         theta[i] + w * (theta[i + 1] - theta[i]), Vt[i] + w * (Vt[i + 1] - Vt[i]))
+        x = _start_state(*_at_root(i, cm, alphas, theta, Vt))
         x, u, res = _polish(eom, x, np.array([stabilator, 0.0, 0.0, 0.0]), free_control=False)
         solutions.append(_checked(eom, TrimPoint(x=x, u=u, residual=res)))
         if not all_solutions:
@@ -228,10 +229,10 @@ def _checked(eom: EquationsOfMotion, tp: TrimPoint) -> TrimPoint:
         raise TrimError(f"trim Newton iteration diverged (state {tp.x})")
     _check_alpha(eom, tp.alpha)
     f = eom(tp.x, tp.u)
-    longitudinal = float(np.max(np.abs(f[[ALPHA, V_IDX, 4, THETA]])))
+    longitudinal = float(np.max(np.abs(f[list(LONGITUDINAL)])))
     if longitudinal > 1e-9:
         raise TrimError(f"trim Newton iteration did not converge (residual {longitudinal:.3g})")
-    lateral = float(np.max(np.abs(f[[1, 3, 5, 6]])))
+    lateral = float(np.max(np.abs(f[list(LATERAL)])))
     if lateral > 1e-9:
         raise TrimError(
             f"wings-level flight is no equilibrium at alpha={math.degrees(tp.alpha):.4g} deg: "
