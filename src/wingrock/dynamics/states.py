@@ -13,6 +13,9 @@ STATE_NAMES = ("alpha", "beta", "V", "p", "q", "r", "phi", "theta")
 STATE_UNITS_INTERNAL = ("rad", "rad", "ft/s", "rad/s", "rad/s", "rad/s", "rad", "rad")
 STATE_UNITS_EDGE = ("deg", "deg", "ft/s", "deg/s", "deg/s", "deg/s", "deg", "deg")
 N_STATES = len(STATE_NAMES)
+# column names of files written at the edges: "alpha_deg", "V_ft_s", "p_deg_s", ...
+EDGE_COLUMN_NAMES = tuple(f"{n}_{u.replace('/', '_')}" for n, u in zip(STATE_NAMES,
+                                                                      STATE_UNITS_EDGE))
 ALPHA, BETA, V, P, Q, R, PHI, THETA = range(N_STATES)
 LONGITUDINAL = (ALPHA, V, Q, THETA)
 LATERAL = (BETA, P, R, PHI)

@@ -13,7 +13,7 @@ from tqdm import tqdm
 
 from ...analysis.bifurcation import bifurcation_study
 from ...analysis.continuation import Branch, SpecialPoint
-from ...dynamics.states import STATE_NAMES, STATE_UNITS_EDGE, state_to_edge_units
+from ...dynamics.states import EDGE_COLUMN_NAMES, state_to_edge_units
 from ..cli import InputError
 from ..options import add_feedback_options, finite_float, model_from_args
 from ..plots import plot_bifurcation_diagram
@@ -63,11 +63,10 @@ def branch_in_edge_units(br: Branch) -> Branch:
     internal units) and the vectors of special points (tangents, eigenvectors, null vectors:
     directions in internal units) are not.
     """
-    names = tuple(f"{n}_{u.replace('/', '_')}" for n, u in zip(STATE_NAMES, STATE_UNITS_EDGE))
     sps = [SpecialPoint(sp.kind, sp.index, state_to_edge_units(sp.state),
                         math.degrees(sp.parameter), _state_valued_in_edge_units(sp.data))
            for sp in br.special_points]
-    return replace(br, state_names=names, parameter_name=f"{br.parameter_name}_deg",
+    return replace(br, state_names=EDGE_COLUMN_NAMES, parameter_name=f"{br.parameter_name}_deg",
                    states=state_to_edge_units(br.states), parameter=np.degrees(br.parameter),
                    special_points=sps, extra=_state_valued_in_edge_units(br.extra),
                    stop_reason=_stop_reason_in_degrees(br.stop_reason))

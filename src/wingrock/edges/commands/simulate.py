@@ -13,7 +13,7 @@ import numpy as np  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
 from ...analysis.simulation import simulate  # noqa: E402
-from ...dynamics.states import STATE_NAMES, STATE_UNITS_EDGE, state_to_edge_units  # noqa: E402
+from ...dynamics.states import EDGE_COLUMN_NAMES, state_to_edge_units  # noqa: E402
 from ...dynamics.trim import trim_at_stabilator  # noqa: E402
 from ..cli import InputError  # noqa: E402
 from ..options import add_feedback_options, finite_float, model_from_args, write_json  # noqa: E402
@@ -53,7 +53,7 @@ def run(args) -> int:
     xe = state_to_edge_units(sim.x)
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
-    header = ["t_s"] + [f"{n}_{u.replace('/', '_')}" for n, u in zip(STATE_NAMES, STATE_UNITS_EDGE)]
+    header = ["t_s", *EDGE_COLUMN_NAMES]
     np.savetxt(out / "simulate.csv", np.column_stack([sim.t, xe]), delimiter=",",
                header=",".join(header), comments="")
     last = sim.t >= sim.t[-1] - min(20.0, 0.25 * sim.t[-1])
