@@ -167,3 +167,19 @@ def plot_bifurcation_diagram(study, path: Path, state: int = 0,
     fig.savefig(path, dpi=130)
     plt.close(fig)
     return Path(path)
+
+
+def plot_time_history(t: np.ndarray, x_edge: np.ndarray, path: Path, title: str) -> Path:
+    """Roll angle, sideslip and angle of attack (deg) against time (s), states in edge units."""
+    fig, axes = plt.subplots(3, 1, figsize=(10, 7), sharex=True)
+    for ax, k, label in zip(axes, (6, 1, 0), ("roll angle φ (deg)", "sideslip β (deg)",
+                                              "angle of attack α (deg)")):
+        ax.plot(t, x_edge[:, k], lw=0.9)
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("time (s)")
+    axes[0].set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return Path(path)

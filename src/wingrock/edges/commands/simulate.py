@@ -5,18 +5,15 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from tqdm import tqdm
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from tqdm import tqdm  # noqa: E402
-
-from ...analysis.simulation import simulate  # noqa: E402
-from ...dynamics.states import EDGE_COLUMN_NAMES, state_to_edge_units  # noqa: E402
-from ...dynamics.trim import trim_at_stabilator  # noqa: E402
-from ..cli import InputError  # noqa: E402
-from ..options import add_feedback_options, finite_float, model_from_args, write_json  # noqa: E402
+from ...analysis.simulation import simulate
+from ...dynamics.states import EDGE_COLUMN_NAMES, state_to_edge_units
+from ...dynamics.trim import trim_at_stabilator
+from ..cli import InputError
+from ..options import add_feedback_options, finite_float, model_from_args, write_json
+from ..plots import plot_time_history
 
 
 def register(sub):
@@ -63,18 +60,9 @@ def run(args) -> int:
                "phi_peak_last_window_deg": float(np.max(np.abs(xe[last, 6]))),
                "alpha_range_last_window_deg": [float(xe[last, 0].min()), float(xe[last, 0].max())]}
     write_json(out / "simulate.json", summary)
-    fig, axes = plt.subplots(3, 1, figsize=(10, 7), sharex=True)
-    for ax, k, lab in zip(axes, (6, 1, 0), ("roll angle φ (deg)", "sideslip β (deg)",
-                                            "angle of attack α (deg)")):
-        ax.plot(sim.t, xe[:, k], lw=0.9)
-        ax.set_ylabel(lab)
-        ax.grid(alpha=0.3)
-    axes[-1].set_xlabel("time (s)")
-    axes[0].set_title(f"F-15 at stabilator {args.stabilator:g}° (trim α "
+    plot_time_history(sim.t, xe, out / "simulate.png",
+                      f"F-15 at stabilator {args.stabilator:g}° (trim α "
                       f"{math.degrees(tp.alpha):.2f}°), β disturbance {args.beta0:g}°")
-    fig.tight_layout()
-    fig.savefig(out / "simulate.png", dpi=120)
-    plt.close(fig)
     print(f"{sim.stop_reason}; roll peak over the last {summary['last_window_s']:.0f} s: "
           f"{summary['phi_peak_last_window_deg']:.2f} deg")
     print(f"wrote {out}/simulate.png, simulate.csv, simulate.json")
