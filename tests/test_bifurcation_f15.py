@@ -4,11 +4,11 @@ import math
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 from wingrock.analysis.bifurcation import control_problem, symmetric_branch
 from wingrock.analysis.continuation.periodic import PeriodicSettings, continue_periodic_from_hopf
 from wingrock.analysis.rootlocus import root_locus
+from wingrock.analysis.simulation import simulate
 from wingrock.dynamics.states import STATE_NAMES
 from wingrock.dynamics.trim import trim_at_stabilator
 
@@ -58,10 +58,11 @@ def first_orbits(eom, branch1):
     return hopf, orbits
 
 
-def _simulate(eom, x0, stab, t_end, rtol):
-    u = np.array([stab, 0.0, 0.0, 0.0])
-    return solve_ivp(lambda t, x: eom(x, u), (0, t_end), x0, method="DOP853", rtol=rtol,
-                     atol=rtol * 1e-2, dense_output=True)
+def _crossing_period(t, phi):
+    """Mean period between upward zero crossings of φ(t), crossings by linear interpolation."""
+    up = np.flatnonzero((phi[:-1] < 0) & (phi[1:] >= 0))
+    crossings = t[up] - phi[up] * (t[up + 1] - t[up]) / (phi[up + 1] - phi[up])
+    return np.mean(np.diff(crossings))
 
 
 def test_wing_rock_orbit_closes_under_simulation(eom, first_orbits):
@@ -70,10 +71,12 @@ def test_wing_rock_orbit_closes_under_simulation(eom, first_orbits):
     k = len(orbits) - 1
     assert orbits.parameter[k] < hopf.parameter  # orbits where the equilibrium is unstable
     x0, T = orbits.states[k], orbits.extra["period"][k]
-    sol = _simulate(eom, x0, orbits.parameter[k], T, 1e-11)
+    sim = simulate(eom, x0, np.array([orbits.parameter[k], 0.0, 0.0, 0.0]), T, dt=T,
+                   rtol=1e-11)
     size = orbits.extra["state_max"][k] - orbits.extra["state_min"][k]
     lateral = [1, 3, 5, 6]
-    assert np.max(np.abs(sol.y[lateral, -1] - x0[lateral]) / size[lateral]) < 1e-3
+    assert sim.t[-1] == pytest.approx(T)
+    assert np.max(np.abs(sim.x[-1, lateral] - x0[lateral]) / size[lateral]) < 1e-3
 
 
 @pytest.mark.slow
@@ -88,13 +91,10 @@ def test_wing_rock_orbit_against_long_time_simulation(eom, first_orbits):
     trim = trim_at_stabilator(eom, orbits.parameter[k])
     x0 = trim.x.copy()
     x0[1] += math.radians(0.5)
-    sol = _simulate(eom, x0, orbits.parameter[k], 900.0, 1e-10)
-    t = np.linspace(700, 900, 400001)
-    phi = sol.sol(t)[6]
-    up = np.flatnonzero((phi[:-1] < 0) & (phi[1:] >= 0))
-    crossings = t[up] - phi[up] * (t[up + 1] - t[up]) / (phi[up + 1] - phi[up])
-    sim_period = np.mean(np.diff(crossings))
-    assert abs(sim_period - period) / period < 1e-3
+    sim = simulate(eom, x0, trim.u, 900.0, dt=0.0005, rtol=1e-10)
+    late = sim.t >= 700.0
+    t, phi = sim.t[late], sim.x[late, 6]
+    assert abs(_crossing_period(t, phi) - period) / period < 1e-3
     assert abs(phi.max() - phi_max) / phi_max < 1e-3
 
 
@@ -178,7 +178,6 @@ def test_large_wing_rock_orbit_against_simulation(eom, branch1):
     """Past the hysteresis loop (stabilator −21.5°) a simulation from the trim plus 1° of
     sideslip grows into the continued large orbit: period and roll peak within 0.1 %."""
     from wingrock.analysis.continuation import PeriodicSettings, continue_periodic_from_hopf
-    from wingrock.analysis.simulation import simulate
 
     hopf = next(sp for sp in branch1.points_of("hopf") if sp.data["omega"] > 2.0)
     tp = trim_at_stabilator(eom, math.radians(-2.0))
@@ -196,7 +195,5 @@ def test_large_wing_rock_orbit_against_simulation(eom, branch1):
     assert sim.stop_reason == "t_end reached"
     late = sim.t >= 70.0
     t, phi = sim.t[late], sim.x[late, 6]
-    up = np.flatnonzero((phi[:-1] < 0) & (phi[1:] >= 0))
-    crossings = t[up] - phi[up] * (t[up + 1] - t[up]) / (phi[up + 1] - phi[up])
-    assert abs(np.mean(np.diff(crossings)) - period) / period < 1e-3
+    assert abs(_crossing_period(t, phi) - period) / period < 1e-3
     assert abs(phi.max() - phi_peak) / phi_peak < 1e-3
